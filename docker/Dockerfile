@@ -1,0 +1,28 @@
+# Embody image: a build stage that runs the very scripts `make test` runs (scripts/bootstrap, then the
+# `ci` preset through the Makefile), and a slim runtime stage with the server, the web viewer and
+# the replay tool. Build from the repository root:
+#   docker build -f docker/Dockerfile -t embody .
+FROM debian:12 AS build
+ENV DEBIAN_FRONTEND=noninteractive
+RUN apt-get update && apt-get install -y --no-install-recommends make ca-certificates nodejs npm \
+    && rm -rf /var/lib/apt/lists/*
+WORKDIR /src
+COPY . .
+# Same recipe as CI: bootstrap installs the pinned Debian, npm and PyPI dependencies, then the ci
+# preset is configured and built; the web viewer is bundled into clients/web/dist.
+RUN make build PRESET=ci && (cd clients/web && npm run build)
+
+FROM debian:12-slim AS runtime
+RUN apt-get update && apt-get install -y --no-install-recommends \
+      libssl3 libhidapi-hidraw0 curl ca-certificates \
+    && rm -rf /var/lib/apt/lists/* && useradd --system --uid 10001 embody
+COPY --from=build /src/build/ci/server/embody-server /usr/local/bin/
+COPY --from=build /src/build/ci/clients/replay/embody-replay /usr/local/bin/
+COPY --from=build /src/clients/web/dist /usr/share/embody/web
+COPY --from=build /src/data/mocap /usr/share/embody/mocap
+USER embody
+EXPOSE 8080
+HEALTHCHECK --interval=10s --timeout=2s --retries=3 CMD curl -fsS http://127.0.0.1:8080/healthz || exit 1
+ENTRYPOINT ["embody-server"]
+CMD ["--listen", "0.0.0.0", "--port", "8080", "--allow-insecure-public", \
+     "--web-root", "/usr/share/embody/web", "--mocap-dir", "/usr/share/embody/mocap"]
