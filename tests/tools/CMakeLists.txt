@@ -1,0 +1,29 @@
+# Tests of tools/eval (embody-eval): the BVH reader, the ground truth and the metrics, and an
+# accuracy regression of the solver on real motion capture (docs/accuracy.md).
+if(NOT TARGET embody_eval_lib)
+  return()
+endif()
+
+add_executable(eval_lib_test bvh_test.cpp capture_test.cpp metrics_test.cpp)
+target_link_libraries(eval_lib_test PRIVATE embody_eval_lib embody_test_support)
+target_include_directories(eval_lib_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(eval_lib_test PRIVATE
+  EMBODY_MOCAP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../data/mocap")
+gtest_discover_tests(eval_lib_test DISCOVERY_TIMEOUT 60)
+
+if(TARGET embody-eval)
+  # embody-eval end to end, on a tiny MB-named clip the test writes.
+  add_executable(eval_cli_test eval_cli_test.cpp)
+  target_link_libraries(eval_cli_test PRIVATE embody_test_support nlohmann_json::nlohmann_json)
+  target_include_directories(eval_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(eval_cli_test PRIVATE EMBODY_EVAL_BINARY="$<TARGET_FILE:embody-eval>")
+  add_dependencies(eval_cli_test embody-eval)
+  gtest_discover_tests(eval_cli_test DISCOVERY_TIMEOUT 60)
+
+  # Accuracy regression: a few clips, thresholds a little looser than measured (docs/accuracy.md).
+  add_executable(eval_accuracy_test accuracy_regression_test.cpp)
+  target_link_libraries(eval_accuracy_test PRIVATE embody_eval_solve embody_test_support)
+  target_compile_definitions(eval_accuracy_test PRIVATE
+    EMBODY_MOCAP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../data/mocap")
+  gtest_discover_tests(eval_accuracy_test DISCOVERY_TIMEOUT 60)
+endif()

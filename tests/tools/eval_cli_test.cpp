@@ -1,0 +1,125 @@
+// embody-eval end to end: a tiny MB-named BVH written here, bad files, usage errors.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <nlohmann/json.hpp>
+
+#include "tiny_bvh.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+
+CliRun run(const std::string& args) {
+  const std::string command = std::string(EMBODY_EVAL_BINARY) + " " + args + " 2>&1";
+  CliRun result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) {
+    return result;
+  }
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) {
+    result.output += buffer;
+  }
+  const int status = pclose(pipe);
+  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+class EvalCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ =
+        fs::temp_directory_path() /
+        ("embody-eval-test-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+         "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const fs::path path = dir_ / name;
+    std::ofstream(path) << text;
+    return path.string();
+  }
+  fs::path dir_;
+};
+
+TEST_F(EvalCli, EvaluatesATinyMbNamedClipAndWritesJsonAndDump) {
+  const std::string clip =
+      write("tiny_mb.bvh", embody::eval::testing::mb_clip_with_tpose(240, 0.0));
+  const std::string json = (dir_ / "out.json").string();
+  const std::string dump = (dir_ / "out.csv").string();
+  const CliRun r = run("--mode seed --json " + json + " --dump " + dump + " " + clip);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("tiny_mb"), std::string::npos) << r.output;
+  std::ifstream in(json);
+  const nlohmann::json doc = nlohmann::json::parse(in);
+  ASSERT_EQ(doc["clips"].size(), 1u);
+  EXPECT_EQ(doc["mode"], "seed");
+  EXPECT_EQ(doc["clips"][0]["scheme"], "MB");
+  EXPECT_EQ(doc["clips"][0]["unit"], "CMU units");
+  EXPECT_EQ(doc["clips"][0]["dropped_tpose"], true);
+  const double mpjpe = doc["clips"][0]["metrics"]["mpjpe_all_cm"];
+  EXPECT_GT(mpjpe, 0.0);
+  EXPECT_LT(mpjpe, 30.0);  // a standing body: the solver is near it
+  std::ifstream csv(dump);
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("clip,tick,t_s,cap_pelvis_x,", 0), 0u);
+  std::size_t rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+  }
+  EXPECT_EQ(rows, 120u);  // 239 intervals at 120 fps -> 120 ticks at 60 Hz
+}
+
+TEST_F(EvalCli, ReportsABadFileAndStillEvaluatesTheOthers) {
+  const std::string good = write("good.bvh", embody::eval::testing::mb_clip_with_tpose(120, 0.0));
+  const std::string bad = write("bad.bvh", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n");
+  const CliRun r = run(bad + " " + good + " /nonexistent/missing.bvh");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("bad.bvh:4: unexpected end of file, expected OFFSET z"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("/nonexistent/missing.bvh: cannot open the file"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("good "), std::string::npos) << r.output;
+}
+
+TEST_F(EvalCli, RejectsBadUsage) {
+  EXPECT_EQ(run("").status, 2);
+  EXPECT_EQ(run("--mode fast x.bvh").status, 2);
+  EXPECT_EQ(run("--tick-hz 0 x.bvh").status, 2);
+  EXPECT_EQ(run("--frobnicate x.bvh").status, 2);
+  const CliRun help = run("--help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.output.find("--mode seed|embody"), std::string::npos);
+}
+
+TEST_F(EvalCli, RunsAtAnotherTickRate) {
+  const std::string clip =
+      write("tiny_mb.bvh", embody::eval::testing::mb_clip_with_tpose(240, 0.0));
+  const std::string dump = (dir_ / "out.csv").string();
+  const CliRun r = run("--tick-hz 90 --dump " + dump + " " + clip);
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream csv(dump);
+  std::string line;
+  std::size_t rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+  }
+  EXPECT_EQ(rows, 1u + 180u);  // header + floor(239 / 120 * 90) + 1 ticks
+}
+
+}  // namespace

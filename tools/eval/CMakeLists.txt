@@ -1,0 +1,21 @@
+# embody-eval: accuracy of the body solver against real motion capture (docs/accuracy.md).
+#
+# embody_eval_lib knows BVH, the ground truth derived from it and the metrics; it does not depend
+# on the solver, so it is tested on its own. embody_eval_solve runs embody_core over a capture.
+add_library(embody_eval_lib STATIC
+  src/bvh.cpp
+  src/capture.cpp
+  src/metrics.cpp
+  src/report.cpp)
+target_include_directories(embody_eval_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(embody_eval_lib PUBLIC glm::glm nlohmann_json::nlohmann_json
+                      PRIVATE embody_options)
+target_compile_features(embody_eval_lib PUBLIC cxx_std_20)
+
+if(TARGET embody_core)
+  add_library(embody_eval_solve STATIC src/solve.cpp)
+  target_link_libraries(embody_eval_solve PUBLIC embody_eval_lib embody_core PRIVATE embody_options)
+
+  add_executable(embody-eval src/main.cpp)
+  target_link_libraries(embody-eval PRIVATE embody_eval_solve embody_options)
+endif()

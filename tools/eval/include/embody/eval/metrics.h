@@ -1,0 +1,79 @@
+// Accuracy metrics of a solved body against a captured one, both sampled at the same ticks, in
+// metres and world space. Every metric is computed from joint positions alone, so the per-tick
+// dump of embody-eval (--dump) is enough to recompute them. docs/accuracy.md defines each one.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "embody/eval/capture.h"
+
+namespace embody::eval {
+
+struct MetricOptions {
+  // Foot contact: a foot is in contact when its toe or ankle joint is within contact_height_m of
+  // the local ground level of that joint (the lower of the left and right joint within
+  // +-ground_window_s) and moves horizontally slower than contact_speed_mps; runs shorter than
+  // min_run_s are merged into their neighbours.
+  double contact_height_m = 0.05;
+  double ground_window_s = 1.0;
+  double contact_speed_mps = 0.30;
+  double min_run_s = 0.05;
+  double min_step_length_m = 0.05;  // a swing that moves the foot less is not a step
+  double latency_window_before_s = 0.3;
+  double latency_window_after_s = 1.0;
+};
+
+using FootContacts = std::array<std::vector<bool>, 2>;  // [0] left, [1] right, per tick
+
+FootContacts detect_contacts(const std::vector<JointPositions>& body, double tick_hz,
+                             const MetricOptions& options = {});
+
+struct Step {
+  int foot = 0;                // 0 left, 1 right
+  std::size_t lift_off = 0;    // first tick out of contact
+  std::size_t touch_down = 0;  // first tick back in contact
+  double length_m = 0.0;       // horizontal travel of the foot
+};
+std::vector<Step> find_steps(const std::vector<JointPositions>& body, const FootContacts& contacts,
+                             const MetricOptions& options = {});
+
+struct ClipMetrics {
+  std::size_t ticks = 0;
+  double mpjpe_all_cm = 0.0;
+  double mpjpe_upper_cm = 0.0;
+  double mpjpe_lower_cm = 0.0;
+  double mpjpe_feet_cm = 0.0;
+  std::array<double, kJointCount> joint_error_cm{};  // mean error of each compared joint
+  double mpjve_cm_s = 0.0;
+  double jitter_solved_m_s3 = 0.0;
+  double jitter_captured_m_s3 = 0.0;
+  double foot_skate_cm_s = 0.0;           // solved feet while the captured foot is in contact
+  double foot_skate_captured_cm_s = 0.0;  // the captured feet themselves (retarget slide)
+  double penetration_mean_cm = 0.0;
+  double penetration_max_cm = 0.0;
+  double float_cm = 0.0;  // solved foot above ground while the captured is down
+  double contact_precision = 0.0;
+  double contact_recall = 0.0;
+  double contact_f1 = 0.0;
+  std::size_t steps_solved = 0;
+  std::size_t steps_captured = 0;
+  double stance_width_solved_cm = 0.0;
+  double stance_width_captured_cm = 0.0;
+  double step_latency_ms = 0.0;  // mean over matched captured steps
+  std::size_t steps_matched = 0;
+};
+
+ClipMetrics compute_metrics(const std::vector<JointPositions>& captured,
+                            const std::vector<JointPositions>& solved, double tick_hz,
+                            const MetricOptions& options = {});
+
+// AGRoL's jitter: mean over joints and ticks of |p[t+3] - 3p[t+2] + 3p[t+1] - p[t]| * hz^3.
+double jitter_m_s3(const std::vector<JointPositions>& body, double tick_hz);
+
+// Mean of each metric over clips (counts are summed).
+ClipMetrics mean_metrics(const std::vector<ClipMetrics>& clips);
+
+}  // namespace embody::eval

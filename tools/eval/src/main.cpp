@@ -1,0 +1,139 @@
+// embody-eval: measures the body solver against captured motion (docs/accuracy.md).
+//
+//   embody-eval [--mode seed|embody] [--tick-hz HZ] [--json FILE] [--dump FILE.csv] CLIP.bvh...
+#include <cstdlib>
+#include <exception>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "embody/eval/bvh.h"
+#include "embody/eval/capture.h"
+#include "embody/eval/metrics.h"
+#include "embody/eval/report.h"
+#include "embody/eval/solve.h"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: embody-eval [options] CLIP.bvh...
+
+Runs Embody's body solver on what a headset and two controllers would have reported during each
+captured clip (head -> HMD at the eyes, wrists -> controllers), and compares the solved body with
+the captured one joint by joint, in metres and world space. Prints one row per clip and the mean.
+
+options:
+  --mode seed|embody  solver parameters: seed = the paper's (SolverParams::seed()),
+                      embody = ours (SolverParams::embody()); default embody
+  --tick-hz HZ        solver tick rate; the capture is resampled to it (default 60)
+  --json FILE         write every metric of every clip, and the means, as JSON
+  --dump FILE.csv     write, per tick, the world position of every compared joint of the captured
+                      and the solved body (enough to recompute every metric)
+  --help              print this and exit
+
+Clips are BVH files with CMU MB, MAX or CC3 joint names (data/mocap/README.md); units (m, cm, CMU
+units) and a converter's T-pose at frame 0 are detected. Metrics: docs/accuracy.md.
+exit status: 0 all clips evaluated, 1 some clip failed (the others are still reported), 2 bad usage
+)";
+
+int usage_error(const std::string& message) {
+  std::cerr << "embody-eval: " << message << "\n(run embody-eval --help for usage)\n";
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace embody::eval;
+  std::string mode = "embody";
+  double tick_hz = 60.0;
+  std::string json_path, dump_path;
+  std::vector<std::string> files;
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    // The option's value, or nullptr when the command line ends after the option.
+    const auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
+    if (arg == "--help" || arg == "-h") {
+      std::cout << kUsage;
+      return 0;
+    } else if (arg == "--mode") {
+      const char* v = value();
+      if (v == nullptr || (std::string_view(v) != "seed" && std::string_view(v) != "embody")) {
+        return usage_error("--mode takes seed or embody");
+      }
+      mode = v;
+    } else if (arg == "--tick-hz") {
+      const char* v = value();
+      char* end = nullptr;
+      tick_hz = v == nullptr ? 0.0 : std::strtod(v, &end);
+      if (v == nullptr || end == v || *end != '\0' || !(tick_hz >= 10.0 && tick_hz <= 1000.0)) {
+        return usage_error("--tick-hz takes a rate in Hz between 10 and 1000");
+      }
+    } else if (arg == "--json") {
+      const char* v = value();
+      if (v == nullptr) {
+        return usage_error("--json takes a file name");
+      }
+      json_path = v;
+    } else if (arg == "--dump") {
+      const char* v = value();
+      if (v == nullptr) {
+        return usage_error("--dump takes a file name");
+      }
+      dump_path = v;
+    } else if (arg.size() > 1 && arg[0] == '-') {
+      return usage_error("unknown option '" + std::string(arg) + "'");
+    } else {
+      files.emplace_back(arg);
+    }
+  }
+  if (files.empty()) {
+    return usage_error("no clip given");
+  }
+
+  const SolverMode solver_mode = mode == "seed" ? SolverMode::kSeed : SolverMode::kEmbody;
+  CaptureOptions options;
+  options.tick_hz = tick_hz;
+  std::vector<ClipResult> results;
+  bool failed = false;
+  for (const std::string& path : files) {
+    std::string name = path.substr(path.find_last_of('/') + 1);
+    if (name.size() > 4 && name.ends_with(".bvh")) {
+      name.resize(name.size() - 4);
+    }
+    try {
+      const Capture capture = load_capture(read_bvh_file(path), path, options);
+      ClipResult result;
+      result.name = name;
+      result.info = capture.info;
+      result.eye_height_m = capture.eye_height_m;
+      result.captured = capture.joints;
+      result.solved = solve_capture(capture, solver_mode);
+      result.metrics = compute_metrics(result.captured, result.solved, tick_hz);
+      results.push_back(std::move(result));
+    } catch (const std::exception& e) {
+      std::cerr << "embody-eval: " << e.what() << "\n";
+      failed = true;
+    }
+  }
+
+  print_table(std::cout, results, mode, tick_hz);
+  if (!json_path.empty()) {
+    std::ofstream out(json_path);
+    out << results_json(results, mode, tick_hz).dump(2) << '\n';
+    if (!out) {
+      std::cerr << "embody-eval: cannot write " << json_path << "\n";
+      failed = true;
+    }
+  }
+  if (!dump_path.empty()) {
+    std::ofstream out(dump_path);
+    write_dump(out, results, tick_hz);
+    if (!out) {
+      std::cerr << "embody-eval: cannot write " << dump_path << "\n";
+      failed = true;
+    }
+  }
+  return failed ? 1 : 0;
+}
