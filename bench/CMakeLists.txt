@@ -1,0 +1,11 @@
+# Benchmarks of core/ (bench/README.md has the commands and the measured figures).
+add_library(embody_bench_input INTERFACE)
+target_include_directories(embody_bench_input INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_executable(embody_core_bench body_solver_bench.cpp)
+target_link_libraries(embody_core_bench PRIVATE embody_core embody_bench_input benchmark::benchmark
+                      embody_options)
+
+# A plain program for valgrind --tool=callgrind: runs a fixed number of avatar-ticks.
+add_executable(embody_core_tick_count tick_count.cpp)
+target_link_libraries(embody_core_tick_count PRIVATE embody_core embody_bench_input embody_options)

@@ -1,0 +1,13 @@
+# embody_core: the body solver. Depends on GLM and the C++ standard library only (core/README.md).
+add_library(embody_core STATIC
+  src/balance.cpp
+  src/body_profile.cpp
+  src/body_solver.cpp
+  src/skeleton.cpp
+  src/solver_params.cpp
+  src/tracking_input.cpp
+  src/two_bone_ik.cpp)
+add_library(embody::core ALIAS embody_core)
+target_include_directories(embody_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(embody_core PUBLIC glm::glm PRIVATE embody_options)
+target_compile_features(embody_core PUBLIC cxx_std_20)

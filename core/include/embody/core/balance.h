@@ -1,0 +1,38 @@
+// The paper's balance and step maths as pure functions (Algorithms 1-4), used by BodySolver and
+// tested on their own. All positions are world space, metres; +Y is up.
+#pragma once
+
+#include <cstdint>
+
+#include <glm/vec3.hpp>
+
+namespace embody::core {
+
+enum class Foot : std::uint8_t { left = 0, right = 1 };
+
+// Signed angle in (-π, π] from `from` to `to`, both projected on the ground plane, counted
+// counter-clockwise seen from above (positive = `to` is to the left of `from`). Returns 0 when
+// either projection has zero length.
+float signed_angle_about_up(const glm::vec3& from, const glm::vec3& to);
+
+// Unsigned angle in [0, π] between `v` and +Y (θ of Algorithm 1). 0 for a zero vector.
+float angle_from_up(const glm::vec3& v);
+
+// Algorithm 1: which foot is F_D (dynamic) for the imbalance angle φ (rad). φ in [0°, 90°] and
+// (90°, 180°] pick the left foot; [-90°, 0°) and [-180°, -90°) the right foot. Precondition: φ
+// finite.
+Foot dynamic_foot_for_phi(float phi_rad);
+
+// Algorithm 3 read as FIELD.md §1 says: the reflection of the static foot through Q, on the ground
+// (y = ground_y): target = 2Q - P_static.
+glm::vec3 step_target(const glm::vec3& static_foot_ws, const glm::vec3& q_ws, float ground_y_m);
+
+// Quadratic Bézier of §2.4: (1-t)² P0 + 2(1-t)t P1 + t² P2, t in [0, 1].
+glm::vec3 quadratic_bezier(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2, float t);
+
+// §2.4.1: step_length_factor·|step| + hmd_speed_factor·|HMD speed|, raised to at least
+// 1 / max_step_duration_s so that a step always ends within max_step_duration_s.
+float step_speed_modifier(float step_length_m, float hmd_speed_mps, float step_length_factor,
+                          float hmd_speed_factor, float max_step_duration_s);
+
+}  // namespace embody::core

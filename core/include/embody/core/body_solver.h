@@ -1,0 +1,189 @@
+// BodySolver: the per-avatar body solver (the paper's method, docs/solver.md).
+//
+// One BodySolver per avatar. calibrate() once from the profile and a standing pose, then step()
+// once per tick with the caller's fixed dt. step() never allocates, never throws and touches no
+// global state; its output goes into a caller-owned SolveOutput. Same inputs -> bit-identical
+// outputs.
+//
+//   embody::core::BodySolver solver;
+//   solver.calibrate(profile, embody::core::SolverParams::embody(), standing_input);
+//   embody::core::SolveOutput out;
+//   for (;;) { if (solver.step(1.f / 60.f, input, out) != InputError::ok) { /* reject */ } }
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
+#include "embody/core/balance.h"
+#include "embody/core/body_profile.h"
+#include "embody/core/skeleton.h"
+#include "embody/core/solver_params.h"
+#include "embody/core/tracking_input.h"
+
+namespace embody::core {
+
+// docs/conventions.md foot states: 0 planted, 1 stepping, 2 resetting.
+enum class FootState : std::uint8_t { planted = 0, stepping = 1, resetting = 2 };
+
+enum class StepEventKind : std::uint8_t {
+  step_started = 0,   // the foot left the ground towards target_ws (Algorithm 4 begins)
+  step_landed = 1,    // the foot reached target_ws and is planted
+  reset_started = 2,  // Algorithm 5 began: control disabled for reset_duration_s
+  reset_ended = 3,    // Algorithm 5 ended: the foot is planted at its neutral position
+};
+std::string_view to_string(StepEventKind kind);
+
+struct StepEvent {
+  Foot foot = Foot::left;
+  StepEventKind kind = StepEventKind::step_started;
+  glm::vec3 position_ws{0.f};  // the foot's ground point when the event happened
+  glm::vec3 target_ws{0.f};    // the step's target (= position_ws for landings and reset ends)
+};
+
+inline constexpr int kMaxStepEvents = 8;
+
+struct JointTransform {
+  glm::vec3 position{0.f};                 // metres
+  glm::quat rotation{1.f, 0.f, 0.f, 0.f};  // unit
+};
+
+struct FootOutput {
+  FootState state = FootState::planted;
+  float progress = 0.f;        // stepping: Bézier t in [0, 1]; resetting: elapsed / duration
+  glm::vec3 position_ws{0.f};  // ground point under the ankle (y = ground when planted)
+  glm::vec3 target_ws{0.f};    // where the foot is going (= position_ws when planted)
+  float yaw_rad = 0.f;         // heading of the foot about +Y (avatar convention: 0 faces +Z)
+};
+
+// Bits of SolveOutput::ik_unreachable_mask: that limb's target was out of reach this tick.
+inline constexpr std::uint8_t kIkLeftArm = 1u << 0;
+inline constexpr std::uint8_t kIkRightArm = 1u << 1;
+inline constexpr std::uint8_t kIkLeftLeg = 1u << 2;
+inline constexpr std::uint8_t kIkRightLeg = 1u << 3;
+
+// Everything one tick produces. Caller-owned; fixed size (no heap); about 1.6 KB.
+struct SolveOutput {
+  // Every joint, indexed by index_of(Joint): world space (position m, rotation) ...
+  std::array<JointTransform, kJointCount> world;
+  // ... and local space (relative to the parent joint; the hips' local = its world transform).
+  // Rotations are relative to the VRM T-pose rest (identity local rotation = rest).
+  std::array<JointTransform, kJointCount> local;
+
+  glm::vec3 com_ws{0.f};  // centre of mass (§2.1)
+  glm::vec3 cop_ws{0.f};  // centre of pressure: the feet's midpoint on the ground (§2.2)
+  glm::vec3 q_ws{0.f};    // COM projected on the ground (§2.3; extrapolated when the switch is on)
+  float theta_rad = 0.f;  // angle(COP->COM, up), Algorithm 1 line 1
+  float phi_rad = 0.f;    // signed angle ImF -> ImD, CCW from above, (-π, π]; + = imbalance left
+  bool imbalanced = false;    // theta_rad > SolverParams::theta_trigger_rad
+  float hmd_speed_mps = 0.f;  // the speed used by the step speed modifier
+  float ground_y_m = 0.f;     // floor height used for the feet (non-zero in fixed-avatar mode)
+
+  std::array<FootOutput, 2> feet;  // indexed by Foot
+
+  std::array<StepEvent, kMaxStepEvents> events;  // this tick's events, [0, event_count)
+  std::uint8_t event_count = 0;
+  std::uint8_t ik_unreachable_mask = 0;  // kIkLeftArm | ... for targets out of reach this tick
+};
+
+enum class CalibrationError : std::uint8_t {
+  ok = 0,
+  bad_profile,          // validate(BodyProfile) failed: see ProfileError
+  bad_params,           // validate(SolverParams) failed: see ParamsError
+  bad_input,            // validate(TrackingInput) failed
+  hmd_not_tracked,      // the standing input has no valid HMD pose
+  height_out_of_range,  // the stature implied by the eye height is outside 1.0..2.5 m
+};
+std::string_view to_string(CalibrationError error);
+
+class BodySolver {
+ public:
+  // Calibrates from the profile (sex, mass; height in fixed-avatar mode) and a standing input: the
+  // HMD's height above y = 0 is the eye height. Places the feet under the body, planted. May be
+  // called again at any time (it resets the solver). On error the solver is left unchanged.
+  CalibrationError calibrate(const BodyProfile& profile, const SolverParams& params,
+                             const TrackingInput& standing);
+
+  // One tick of `dt_s` seconds (the caller's fixed dt, 1/120 to 1/30 s typical; accepted (0,
+  // 0.25]). Validates `input` first; on error returns it and leaves both the solver and `out`
+  // untouched.
+  InputError step(float dt_s, const TrackingInput& input, SolveOutput& out);
+
+  bool calibrated() const { return calibrated_; }
+  float stature_m() const { return stature_m_; }
+  float ground_y_m() const { return ground_y_m_; }
+  const BodyProfile& profile() const { return profile_; }
+  const SolverParams& params() const { return params_; }
+  // The avatar's rest offsets (parent space, metres), valid after calibrate().
+  std::span<const glm::vec3, kJointCount> rest_offsets_ls() const { return rest_offsets_ls_; }
+  FootState foot_state(Foot foot) const { return feet_[int(foot)].state; }
+
+ private:
+  struct FootRuntime {
+    FootState state = FootState::planted;
+    glm::vec3 position_ws{0.f};  // ground point under the ankle
+    glm::vec3 start_ws{0.f};     // P0 of the step, or start of the reset
+    glm::vec3 apex_ws{0.f};      // P1 of the step
+    glm::vec3 target_ws{0.f};    // P2 of the step, or neutral position of the reset
+    // Headings: unit horizontal vectors, the direction the foot's +Z (toes) points in world space.
+    glm::vec3 heading_ws{0.f, 0.f, 1.f};
+    glm::vec3 start_heading_ws{0.f, 0.f, 1.f};
+    glm::vec3 target_heading_ws{0.f, 0.f, 1.f};
+    float t = 0.f;          // Bézier parameter, or reset progress
+    float elapsed_s = 0.f;  // time since the step or reset began
+    float speed_modifier = 1.f;
+  };
+
+  void solve_pose(const TrackingInput& input, SolveOutput& out);
+  void advance_feet(float dt_s, SolveOutput& out);
+  void evaluate_balance(SolveOutput& out);
+  void start_step(Foot foot, const glm::vec3& target_ws, SolveOutput& out);
+  void start_reset(Foot foot, SolveOutput& out);
+  glm::vec3 neutral_foot_ws(Foot foot) const;
+  void compute_com(SolveOutput& out) const;
+  static void push_event(SolveOutput& out, Foot foot, StepEventKind kind, const glm::vec3& pos,
+                         const glm::vec3& target);
+
+  SolverParams params_{};
+  BodyProfile profile_{};
+  std::array<glm::vec3, kJointCount> rest_offsets_ls_{};
+  std::array<float, kSegmentTypeCount> segment_mass_kg_{};
+  std::array<float, kSegmentTypeCount> segment_com_fraction_{};
+  float total_mass_kg_ = 0.f;
+  float stature_m_ = 0.f;
+  float ground_y_m_ = 0.f;
+  float standing_eye_height_m_ = 0.f;  // above the ground
+  float upper_arm_m_ = 0.f, forearm_m_ = 0.f, thigh_m_ = 0.f, shank_m_ = 0.f;
+  glm::vec3 eye_offset_ms_{0.f};  // eyes relative to the head joint, head frame
+  float head_length_m_ = 0.f;     // head joint to vertex
+  float hand_m_ = 0.f;            // wrist to 3rd metacarpale
+  float foot_m_ = 0.f;            // heel to toe tip
+
+  // Tracking state.
+  Pose last_hmd_{};
+  Pose last_left_{};
+  Pose last_right_{};
+  glm::vec3 prev_hmd_position_ws_{0.f};
+  float hmd_speed_mps_ = 0.f;
+  std::uint8_t last_valid_mask_ = kAllValid;
+  // The avatar's heading: unit horizontal vector, where its +Z (forward) points in world space.
+  // Kept as a vector, not an angle, so the tick needs no sin/cos (docs/solver.md, determinism).
+  glm::vec3 body_heading_ws_{0.f, 0.f, -1.f};
+
+  // Trunk spring-damper state.
+  glm::vec3 hips_ws_{0.f};
+  glm::vec3 hips_velocity_ws_{0.f};
+  glm::vec3 prev_com_ws_{0.f};
+  glm::vec3 com_velocity_ws_{0.f};
+
+  std::array<FootRuntime, 2> feet_{};
+  float cooldown_s_ = 0.f;
+  bool calibrated_ = false;
+  bool first_step_ = true;
+};
+
+}  // namespace embody::core

@@ -1,0 +1,26 @@
+// Analytic two-bone IK (law of cosines) with a pole vector, for arms and legs.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+namespace embody::core {
+
+struct TwoBoneIkResult {
+  glm::vec3 mid_ws{0.f};  // elbow / knee
+  glm::vec3 end_ws{
+      0.f};  // wrist / ankle: the target when reached, else the nearest reachable point
+  // False when |target - root| is outside [|upper - lower|, upper + lower] (beyond `tolerance_m`);
+  // the chain then points straight at the target (fully extended or fully folded).
+  bool reached = true;
+};
+
+// Places the middle joint of a chain root -> mid -> end with segment lengths `upper_m`, `lower_m`
+// (> 0) so that the end reaches `target_ws`, bending towards `pole_dir_ws` (any length; only its
+// component perpendicular to root->target matters). Degenerate inputs: target on the root -> the
+// chain points along `fallback_axis_ws`; pole parallel to root->target -> any perpendicular
+// direction (deterministic). Never allocates, never fails.
+TwoBoneIkResult solve_two_bone_ik(const glm::vec3& root_ws, const glm::vec3& target_ws,
+                                  float upper_m, float lower_m, const glm::vec3& pole_dir_ws,
+                                  const glm::vec3& fallback_axis_ws, float tolerance_m = 1e-4f);
+
+}  // namespace embody::core

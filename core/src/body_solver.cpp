@@ -1,0 +1,698 @@
+// The per-avatar solver: the paper's §2 (upper body, lower body, balance, steps) in one tick.
+// docs/solver.md maps each step of the method to the functions below.
+#include "embody/core/body_solver.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/mat3x3.hpp>
+
+#include "embody/core/two_bone_ik.h"
+
+namespace embody::core {
+namespace {
+
+const glm::vec3 kUp{0.f, 1.f, 0.f};
+
+int J(Joint joint) {
+  return index_of(joint);
+}
+
+// The rotation about +Y taking +Z to the unit horizontal vector `heading` (no trigonometry): the
+// half-angle quaternion is normalize(1 + cos, sin) or, accurately near a half turn,
+// normalize(sin, 1 - cos), which is the same rotation.
+glm::quat heading_rotation(const glm::vec3& heading) {
+  const float c = heading.z;  // cos(yaw)
+  const float s = heading.x;  // sin(yaw)
+  float w, y;
+  if (c >= 0.f) {
+    w = 1.f + c;
+    y = s;
+  } else {
+    w = s;
+    y = 1.f - c;
+  }
+  const float inv = 1.f / std::sqrt(w * w + y * y);
+  return {w * inv, 0.f, y * inv, 0.f};
+}
+
+// Yaw angle (rad, about +Y, 0 faces +Z) of a heading, for outputs.
+float heading_yaw(const glm::vec3& heading) {
+  return std::atan2(heading.x, heading.z);
+}
+
+// Normalised lerp between two headings; a half turn (which has no midpoint) turns via the left.
+glm::vec3 mix_headings(const glm::vec3& a, const glm::vec3& b, float t) {
+  glm::vec3 m = a * (1.f - t) + b * t;
+  const float length = std::sqrt(m.x * m.x + m.z * m.z);
+  if (length < 1e-4f) {
+    return glm::vec3(a.z, 0.f, -a.x) * (t < 0.5f ? 1.f : -1.f);
+  }
+  return {m.x / length, 0.f, m.z / length};
+}
+
+glm::vec3 flat(const glm::vec3& v) {
+  return {v.x, 0.f, v.z};
+}
+
+glm::vec3 any_perpendicular(const glm::vec3& axis) {
+  const glm::vec3 helper = std::fabs(axis.y) < 0.9f ? kUp : glm::vec3(0.f, 0.f, 1.f);
+  return glm::normalize(glm::cross(axis, helper));
+}
+
+// The rest frames of the bones: the bone's rest axis (towards its child) and a rest "side" (the
+// direction its bend sticks out), both axis-aligned in the VRM T-pose.
+enum class RestFrame : std::uint8_t {
+  trunk,      // axis +Y, side +X
+  left_arm,   // axis +X, side -Z (elbow back)
+  right_arm,  // axis -X, side -Z
+  leg,        // axis -Y, side +Z (knee forward)
+};
+
+// The rotation R with R * rest_axis = axis and R * rest_side = side_hint made perpendicular to axis
+// (`axis` unit). R = W * Rest^T with W = [axis, side, axis x side]; because the rest frames are
+// axis-aligned, the columns of R (images of X, Y, Z) are signed columns of W.
+glm::quat rotation_from_axes(RestFrame rest, const glm::vec3& axis, const glm::vec3& side_hint) {
+  glm::vec3 side = side_hint - axis * glm::dot(side_hint, axis);
+  const float side_length = glm::length(side);
+  side = side_length > 1e-6f ? side / side_length : any_perpendicular(axis);
+  const glm::vec3 normal = glm::cross(axis, side);
+  glm::mat3 m;
+  switch (rest) {
+    case RestFrame::trunk:  // (r, s, t) = (Y, X, -Z)
+      m = glm::mat3(side, axis, -normal);
+      break;
+    case RestFrame::left_arm:  // (X, -Z, Y)
+      m = glm::mat3(axis, normal, -side);
+      break;
+    case RestFrame::right_arm:  // (-X, -Z, -Y)
+      m = glm::mat3(-axis, -normal, -side);
+      break;
+    case RestFrame::leg:  // (-Y, Z, -X)
+      m = glm::mat3(-normal, -axis, side);
+      break;
+  }
+  return glm::normalize(glm::quat_cast(m));
+}
+
+glm::vec3 safe_normalize(const glm::vec3& v, const glm::vec3& fallback) {
+  const float length = glm::length(v);
+  return length > 1e-6f ? v / length : fallback;
+}
+
+// Grip frame (-Z along the fingers, +Y up) -> hand frame of the VRM T-pose (left hand's fingers
+// along +X, right hand's along -X, palms down). Columns are the images of the hand's X, Y, Z axes.
+glm::quat hand_from_grip(Foot side) {
+  if (side == Foot::left) {
+    return glm::quat_cast(
+        glm::mat3(glm::vec3(0.f, 0.f, -1.f), glm::vec3(-1.f, 0.f, 0.f), glm::vec3(0.f, 1.f, 0.f)));
+  }
+  return glm::quat_cast(
+      glm::mat3(glm::vec3(0.f, 0.f, 1.f), glm::vec3(1.f, 0.f, 0.f), glm::vec3(0.f, 1.f, 0.f)));
+}
+
+// Rotation of π about +Y: the HMD looks down -Z, the avatar's head down +Z (docs/conventions.md).
+const glm::quat kYawPi{0.f, 0.f, 1.f, 0.f};
+
+float smoothstep01(float x) {
+  x = std::clamp(x, 0.f, 1.f);
+  return x * x * (3.f - 2.f * x);
+}
+
+}  // namespace
+
+std::string_view to_string(StepEventKind kind) {
+  switch (kind) {
+    case StepEventKind::step_started:
+      return "step_started";
+    case StepEventKind::step_landed:
+      return "step_landed";
+    case StepEventKind::reset_started:
+      return "reset_started";
+    case StepEventKind::reset_ended:
+      return "reset_ended";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(CalibrationError error) {
+  switch (error) {
+    case CalibrationError::ok:
+      return "ok";
+    case CalibrationError::bad_profile:
+      return "bad_profile";
+    case CalibrationError::bad_params:
+      return "bad_params";
+    case CalibrationError::bad_input:
+      return "bad_input";
+    case CalibrationError::hmd_not_tracked:
+      return "hmd_not_tracked";
+    case CalibrationError::height_out_of_range:
+      return "height_out_of_range";
+  }
+  return "unknown";
+}
+
+CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverParams& params,
+                                       const TrackingInput& standing) {
+  if (validate(profile) != ProfileError::ok) {
+    return CalibrationError::bad_profile;
+  }
+  if (validate(params) != ParamsError::ok) {
+    return CalibrationError::bad_params;
+  }
+  if (validate(standing) != InputError::ok) {
+    return CalibrationError::bad_input;
+  }
+  if ((standing.valid_mask & kHmdValid) == 0) {
+    return CalibrationError::hmd_not_tracked;
+  }
+  const float eye_height_ws = standing.hmd.position_ws.y;
+  float stature = profile.height_m;
+  float ground = 0.f;
+  if (params.calibration_mode == CalibrationMode::scale_to_user) {
+    stature = eye_height_ws / params.eye_height_ratio;
+  } else {
+    // The paper's §3.2: keep the avatar, move the ground under it so the eyes line up.
+    ground = eye_height_ws - params.eye_height_ratio * stature;
+  }
+  if (!(stature >= 1.f && stature <= 2.5f)) {
+    return CalibrationError::height_out_of_range;
+  }
+
+  *this = BodySolver{};
+  params_ = params;
+  profile_ = profile;
+  profile_.height_m = stature;
+  stature_m_ = stature;
+  ground_y_m_ = ground;
+  standing_eye_height_m_ = eye_height_ws - ground;
+  const HumanoidProportions proportions = default_proportions(profile.sex);
+  humanoid_rest_offsets(profile.sex, stature, proportions, rest_offsets_ls_);
+  // The eyes (HMD) relative to the head joint, in the head's frame (avatar: +Z forward).
+  eye_offset_ms_ = glm::vec3(0.f, (params.eye_height_ratio - proportions.chin_height) * stature,
+                             proportions.eye_forward * stature);
+  head_length_m_ = stature - rest_offsets_ls_[J(Joint::head)].y -
+                   (rest_offsets_ls_[J(Joint::neck)].y + rest_offsets_ls_[J(Joint::upper_chest)].y +
+                    rest_offsets_ls_[J(Joint::chest)].y + rest_offsets_ls_[J(Joint::spine)].y +
+                    rest_offsets_ls_[J(Joint::hips)].y);
+  hand_m_ = 0.5f * proportions.hand_length * stature;  // wrist to 3rd metacarpale ~ half the hand
+  foot_m_ = proportions.foot_length * stature;
+
+  const auto& table = segment_parameters(profile.sex);
+  total_mass_kg_ = 0.f;
+  for (int i = 0; i < kSegmentTypeCount; ++i) {
+    segment_mass_kg_[i] = table[i].mass_fraction * profile.mass_kg;
+    segment_com_fraction_[i] = table[i].com_from_proximal;
+    total_mass_kg_ += segment_mass_kg_[i] * (i >= int(Segment::upper_arm) ? 2.f : 1.f);
+  }
+  upper_arm_m_ = glm::length(rest_offsets_ls_[J(Joint::left_lower_arm)]);
+  forearm_m_ = glm::length(rest_offsets_ls_[J(Joint::left_hand)]);
+  thigh_m_ = glm::length(rest_offsets_ls_[J(Joint::left_lower_leg)]);
+  shank_m_ = glm::length(rest_offsets_ls_[J(Joint::left_foot)]);
+
+  last_hmd_ = standing.hmd;
+  last_left_ = standing.left_controller;
+  last_right_ = standing.right_controller;
+  prev_hmd_position_ws_ = standing.hmd.position_ws;
+  last_valid_mask_ = standing.valid_mask;
+
+  const glm::vec3 forward = standing.hmd.orientation_ws * glm::vec3(0.f, 0.f, -1.f);
+  const glm::vec3 up = standing.hmd.orientation_ws * kUp;
+  const glm::vec3 heading = flat(forward - up * forward.y);
+  body_heading_ws_ = glm::dot(heading, heading) > 1e-8f ? heading / glm::length(heading)
+                                                        : glm::vec3(0.f, 0.f, -1.f);
+
+  // Feet under the hips, planted, facing the body's heading.
+  const glm::quat head_rot = standing.hmd.orientation_ws * kYawPi;
+  const glm::vec3 head_ws = standing.hmd.position_ws - head_rot * eye_offset_ms_;
+  hips_ws_ = {head_ws.x, ground + rest_offsets_ls_[J(Joint::hips)].y, head_ws.z};
+  hips_velocity_ws_ = glm::vec3(0.f);
+  for (int f = 0; f < 2; ++f) {
+    FootRuntime& foot = feet_[f];
+    foot.position_ws = neutral_foot_ws(static_cast<Foot>(f));
+    foot.target_ws = foot.position_ws;
+    foot.heading_ws = body_heading_ws_;
+  }
+  calibrated_ = true;
+  first_step_ = true;
+  return CalibrationError::ok;
+}
+
+glm::vec3 BodySolver::neutral_foot_ws(Foot foot) const {
+  const glm::vec3 hip_offset_ms =
+      rest_offsets_ls_[foot == Foot::left ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg)];
+  // The avatar's left (+X) in world space is the heading turned a quarter clockwise from above.
+  const glm::vec3 left_ws{body_heading_ws_.z, 0.f, -body_heading_ws_.x};
+  glm::vec3 p = hips_ws_ + left_ws * hip_offset_ms.x;
+  p.y = ground_y_m_;
+  return p;
+}
+
+void BodySolver::push_event(SolveOutput& out, Foot foot, StepEventKind kind, const glm::vec3& pos,
+                            const glm::vec3& target) {
+  if (out.event_count >= kMaxStepEvents) {
+    return;  // cannot happen: at most two events per foot per tick
+  }
+  StepEvent& e = out.events[out.event_count++];
+  e.foot = foot;
+  e.kind = kind;
+  e.position_ws = pos;
+  e.target_ws = target;
+}
+
+void BodySolver::start_step(Foot which, const glm::vec3& target_in, SolveOutput& out) {
+  FootRuntime& foot = feet_[int(which)];
+  glm::vec3 target = target_in;
+  target.y = ground_y_m_;
+  if (params_.max_step_length_m > 0.f) {
+    // [embody] keep the target within reach of the hips.
+    const glm::vec3 hips_ground{hips_ws_.x, ground_y_m_, hips_ws_.z};
+    const glm::vec3 d = target - hips_ground;
+    const float length = glm::length(d);
+    if (length > params_.max_step_length_m) {
+      target = hips_ground + d * (params_.max_step_length_m / length);
+    }
+  }
+  const float magnitude = glm::length(target - foot.position_ws);
+  if (magnitude < 1e-3f) {
+    return;  // nothing to do; the foot stays planted
+  }
+  // Algorithm 4 lines 1-4: P0 = foot now, P2 = target, P1 = midpoint raised by the magnitude.
+  foot.state = FootState::stepping;
+  foot.start_ws = foot.position_ws;
+  foot.target_ws = target;
+  float height = params_.step_height_factor * magnitude;
+  if (params_.max_step_height_m > 0.f) {
+    height = std::min(height, params_.max_step_height_m);
+  }
+  foot.apex_ws = 0.5f * (foot.start_ws + target);
+  foot.apex_ws.y = ground_y_m_ + height;
+  foot.start_heading_ws = foot.heading_ws;
+  foot.target_heading_ws = foot.heading_ws;
+  foot.t = 0.f;
+  foot.elapsed_s = 0.f;
+  foot.speed_modifier = magnitude;  // remembered |P0P2|; the modifier itself is per tick
+  push_event(out, which, StepEventKind::step_started, foot.position_ws, target);
+}
+
+void BodySolver::start_reset(Foot which, SolveOutput& out) {
+  // Algorithm 5 line 1: disable control over the foot.
+  FootRuntime& foot = feet_[int(which)];
+  foot.state = FootState::resetting;
+  foot.start_ws = foot.position_ws;
+  foot.target_ws = neutral_foot_ws(which);
+  foot.start_heading_ws = foot.heading_ws;
+  foot.t = 0.f;
+  foot.elapsed_s = 0.f;
+  push_event(out, which, StepEventKind::reset_started, foot.position_ws, foot.target_ws);
+}
+
+void BodySolver::advance_feet(float dt_s, SolveOutput& out) {
+  for (int f = 0; f < 2; ++f) {
+    FootRuntime& foot = feet_[f];
+    const Foot which = static_cast<Foot>(f);
+    if (foot.state == FootState::stepping) {
+      // Algorithm 4 line 6: t += dt * (10 |step| + 10 |HMD speed|), at least dt / 1 s.
+      const float modifier =
+          step_speed_modifier(foot.speed_modifier, hmd_speed_mps_, params_.step_length_factor,
+                              params_.hmd_speed_factor, params_.max_step_duration_s);
+      foot.t += dt_s * modifier;
+      foot.elapsed_s += dt_s;
+      // §2.4 rule 2: land no later than max_step_duration_s (the tolerance absorbs float sums).
+      if (foot.t >= 1.f || foot.elapsed_s >= params_.max_step_duration_s - 1e-4f) {
+        foot.t = 1.f;
+        foot.position_ws = foot.target_ws;  // exactly the target, on the ground
+        foot.heading_ws = foot.target_heading_ws;
+        foot.state = FootState::planted;
+        cooldown_s_ = params_.step_cooldown_s;
+        push_event(out, which, StepEventKind::step_landed, foot.position_ws, foot.target_ws);
+      } else {
+        foot.position_ws = quadratic_bezier(foot.start_ws, foot.apex_ws, foot.target_ws, foot.t);
+        foot.heading_ws = mix_headings(foot.start_heading_ws, foot.target_heading_ws, foot.t);
+      }
+    } else if (foot.state == FootState::resetting) {
+      // Algorithm 5 line 2: wait, while the uncontrolled foot falls back to neutral.
+      foot.elapsed_s += dt_s;
+      foot.target_ws = neutral_foot_ws(which);
+      if (foot.elapsed_s >= params_.reset_duration_s - 1e-4f) {
+        // Lines 3-5: control back, rotation to neutral, target = where the foot is.
+        foot.position_ws = foot.target_ws;
+        foot.heading_ws = body_heading_ws_;
+        foot.t = 1.f;
+        foot.state = FootState::planted;
+        push_event(out, which, StepEventKind::reset_ended, foot.position_ws, foot.target_ws);
+      } else {
+        foot.t = foot.elapsed_s / params_.reset_duration_s;
+        foot.position_ws = glm::mix(foot.start_ws, foot.target_ws, smoothstep01(foot.t));
+        foot.heading_ws = mix_headings(foot.start_heading_ws, body_heading_ws_, foot.t);
+      }
+    }
+  }
+}
+
+InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput& out) {
+  if (!calibrated_) {
+    return InputError::not_calibrated;
+  }
+  if (!std::isfinite(dt_s) || dt_s <= 0.f || dt_s > 0.25f) {
+    return InputError::bad_dt;
+  }
+  if (const InputError e = validate(input); e != InputError::ok) {
+    return e;
+  }
+  out.event_count = 0;
+  out.ik_unreachable_mask = 0;
+
+  // --- Tracking: hold the last pose of a device that is not tracked. --------------------------
+  const std::uint8_t mask = input.valid_mask;
+  const bool lost = (last_valid_mask_ & ~mask) != 0;
+  last_valid_mask_ = mask;
+  if (mask & kHmdValid) {
+    last_hmd_ = input.hmd;
+  }
+  if (mask & kLeftValid) {
+    last_left_ = input.left_controller;
+  }
+  if (mask & kRightValid) {
+    last_right_ = input.right_controller;
+  }
+  const Pose& hmd = last_hmd_;
+
+  // §2.4.1: HMD speed = |current - previous| / dt, optionally horizontal and low-passed (§3.3).
+  glm::vec3 hmd_delta = hmd.position_ws - prev_hmd_position_ws_;
+  if (params_.hmd_speed_horizontal) {
+    hmd_delta.y = 0.f;
+  }
+  prev_hmd_position_ws_ = hmd.position_ws;
+  const float raw_speed = (mask & kHmdValid) ? glm::length(hmd_delta) / dt_s : 0.f;
+  if (params_.hmd_speed_filter_tau_s > 0.f) {
+    hmd_speed_mps_ +=
+        (raw_speed - hmd_speed_mps_) * (dt_s / (params_.hmd_speed_filter_tau_s + dt_s));
+  } else {
+    hmd_speed_mps_ = raw_speed;
+  }
+
+  // Heading of the body: the HMD's forward on the ground; looking straight up or down, the HMD's
+  // up vector gives it (forward - up * forward.y stays horizontal-ish in every case).
+  const glm::vec3 hmd_forward = hmd.orientation_ws * glm::vec3(0.f, 0.f, -1.f);
+  const glm::vec3 hmd_up = hmd.orientation_ws * kUp;
+  const glm::vec3 heading = flat(hmd_forward - hmd_up * hmd_forward.y);
+  if (glm::dot(heading, heading) > 1e-8f) {
+    body_heading_ws_ = heading / glm::length(heading);
+  }
+
+  // --- Feet: advance steps and resets; a tracking loss resets both feet (§2.4.2). ---------------
+  advance_feet(dt_s, out);
+  if (lost && params_.reset_on_tracking_loss) {
+    start_reset(Foot::left, out);
+    start_reset(Foot::right, out);
+  }
+  if (cooldown_s_ > 0.f) {
+    cooldown_s_ = std::max(0.f, cooldown_s_ - dt_s);
+  }
+  const glm::vec3 cop_ws = 0.5f * (feet_[0].position_ws + feet_[1].position_ws);
+
+  // --- Upper body: head on the HMD, neck below it, hips on a spring-damper (§2). ----------------
+  SolverParams const& p = params_;
+  const glm::quat body_rot = heading_rotation(body_heading_ws_);
+  const glm::quat head_rot = hmd.orientation_ws * kYawPi;
+  const glm::vec3 head_ws = hmd.position_ws - head_rot * eye_offset_ms_;
+  // Neck half-way between the body's heading and the head (normalised lerp on the short arc).
+  const glm::quat head_near = glm::dot(body_rot, head_rot) < 0.f ? -head_rot : head_rot;
+  const glm::quat neck_rot = glm::normalize(body_rot + head_near);
+  const glm::vec3 neck_ws = head_ws - neck_rot * rest_offsets_ls_[J(Joint::head)];
+  const float trunk_m = rest_offsets_ls_[J(Joint::spine)].y + rest_offsets_ls_[J(Joint::chest)].y +
+                        rest_offsets_ls_[J(Joint::upper_chest)].y +
+                        rest_offsets_ls_[J(Joint::neck)].y;
+  glm::vec3 lean{0.f};
+  if (p.hip_hinge_max_m > 0.f) {
+    // [embody] Hip hinge: the hips stay over the feet while the head leans out to the limit.
+    lean = flat(cop_ws - neck_ws);
+    const float l = glm::length(lean);
+    if (l > p.hip_hinge_max_m) {
+      lean *= p.hip_hinge_max_m / l;
+    }
+  }
+  if (p.crouch_hips_back_factor > 0.f) {
+    // [embody] Crouch: the hips move back as the head drops below standing height.
+    const float drop = std::max(0.f, standing_eye_height_m_ - (hmd.position_ws.y - ground_y_m_));
+    lean -= (body_rot * glm::vec3(0.f, 0.f, 1.f)) * (drop * p.crouch_hips_back_factor);
+  }
+  const float lean_m = glm::length(lean);
+  if (lean_m > 0.7f * trunk_m) {
+    lean *= 0.7f * trunk_m / lean_m;
+  }
+  const glm::vec3 hips_target =
+      neck_ws + lean - kUp * std::sqrt(std::max(trunk_m * trunk_m - glm::dot(lean, lean), 0.f));
+  if (first_step_) {
+    hips_ws_ = hips_target;
+    hips_velocity_ws_ = glm::vec3(0.f);
+  } else {
+    // Implicit Euler of x'' = k (target - x) - c x': unconditionally stable for any dt.
+    const float k = p.trunk_stiffness;
+    const float c = p.trunk_damping;
+    hips_velocity_ws_ = (hips_velocity_ws_ + (dt_s * k) * (hips_target - hips_ws_)) /
+                        (1.f + dt_s * c + dt_s * dt_s * k);
+    hips_ws_ += dt_s * hips_velocity_ws_;
+    const glm::vec3 lag = hips_ws_ - hips_target;
+    const float lag_m = glm::length(lag);
+    if (lag_m > p.trunk_max_lag_m) {
+      hips_ws_ = hips_target + lag * (p.trunk_max_lag_m / lag_m);
+    }
+  }
+
+  // --- Pose every joint (world space). -----------------------------------------------------------
+  auto& w = out.world;
+  w[J(Joint::hips)] = {hips_ws_, body_rot};
+  const glm::vec3 trunk_axis = safe_normalize(neck_ws - hips_ws_, kUp);
+  const float trunk_scale = glm::length(neck_ws - hips_ws_) / trunk_m;
+  const glm::quat trunk_rot =
+      rotation_from_axes(RestFrame::trunk, trunk_axis, body_rot * glm::vec3(1.f, 0.f, 0.f));
+  {
+    glm::vec3 at = hips_ws_;
+    for (Joint j : {Joint::spine, Joint::chest, Joint::upper_chest, Joint::neck}) {
+      at += trunk_rot * (rest_offsets_ls_[J(j)] * trunk_scale);
+      w[J(j)] = {at, trunk_rot};
+    }
+    w[J(Joint::neck)] = {neck_ws, neck_rot};
+    w[J(Joint::head)] = {head_ws, head_rot};
+  }
+
+  // Arms: shoulders fixed to the upper chest, two-bone IK to the wrist with an elbow pole.
+  const glm::vec3& upper_chest_ws = w[J(Joint::upper_chest)].position;
+  for (int side = 0; side < 2; ++side) {
+    const Foot which = static_cast<Foot>(side);
+    const float s = side == 0 ? 1.f : -1.f;
+    const int shoulder = side == 0 ? J(Joint::left_shoulder) : J(Joint::right_shoulder);
+    const bool tracked = (mask & (side == 0 ? kLeftValid : kRightValid)) != 0;
+    const Pose& controller = side == 0 ? last_left_ : last_right_;
+    w[shoulder] = {upper_chest_ws + trunk_rot * rest_offsets_ls_[shoulder], trunk_rot};
+    const glm::vec3 upper_arm_ws =
+        w[shoulder].position + trunk_rot * rest_offsets_ls_[shoulder + 1];
+    glm::vec3 wrist_target;
+    glm::quat hand_rot;
+    if (tracked) {
+      wrist_target = controller.position_ws +
+                     controller.orientation_ws * glm::vec3(0.f, 0.f, p.grip_to_wrist_m);
+      hand_rot = controller.orientation_ws * hand_from_grip(which);
+    } else {
+      // Untracked: the arm hangs relaxed at the side.
+      wrist_target = upper_arm_ws + trunk_rot * glm::vec3(0.f, -0.97f * (upper_arm_m_ + forearm_m_),
+                                                          0.05f * stature_m_);
+      hand_rot = trunk_rot * glm::quat(0.70710678f, 0.f, 0.f, -0.70710678f * s);
+    }
+    const glm::vec3 rest_axis{s, 0.f, 0.f};
+    const RestFrame arm_frame = side == 0 ? RestFrame::left_arm : RestFrame::right_arm;
+    const glm::vec3 pole = body_rot * glm::vec3(0.4f * s, -1.f, -0.6f);
+    const TwoBoneIkResult ik = solve_two_bone_ik(upper_arm_ws, wrist_target, upper_arm_m_,
+                                                 forearm_m_, pole, trunk_rot * rest_axis);
+    if (!ik.reached) {
+      out.ik_unreachable_mask |= side == 0 ? kIkLeftArm : kIkRightArm;
+    }
+    const glm::vec3 upper_dir = safe_normalize(ik.mid_ws - upper_arm_ws, trunk_rot * rest_axis);
+    const glm::vec3 lower_dir = safe_normalize(ik.end_ws - ik.mid_ws, upper_dir);
+    const glm::vec3 bend = (ik.mid_ws - upper_arm_ws) - (ik.end_ws - upper_arm_ws) * 0.5f;
+    w[shoulder + 1] = {upper_arm_ws, rotation_from_axes(arm_frame, upper_dir, bend)};
+    w[shoulder + 2] = {ik.mid_ws, rotation_from_axes(arm_frame, lower_dir, bend)};
+    w[shoulder + 3] = {ik.end_ws, hand_rot};
+  }
+
+  // Legs: hip joints on the pelvis, two-bone IK to the ankle above the foot's ground point.
+  for (int side = 0; side < 2; ++side) {
+    const int upper_leg = side == 0 ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg);
+    const FootRuntime& foot = feet_[side];
+    const glm::quat foot_rot = heading_rotation(foot.heading_ws);
+    const glm::vec3 hip_ws = hips_ws_ + body_rot * rest_offsets_ls_[upper_leg];
+    const float ankle_height = -(rest_offsets_ls_[upper_leg + 3].y);  // toes sit 0.3 of it up
+    const glm::vec3 ankle_target =
+        foot.position_ws + kUp * (ankle_height / 0.7f);  // ankle joint height above the sole
+    const glm::vec3 pole =
+        foot_rot * glm::vec3(0.f, 0.f, 1.f) + body_rot * glm::vec3(0.f, 0.f, 1.f);
+    const TwoBoneIkResult ik =
+        solve_two_bone_ik(hip_ws, ankle_target, thigh_m_, shank_m_, pole, -kUp);
+    if (!ik.reached) {
+      out.ik_unreachable_mask |= side == 0 ? kIkLeftLeg : kIkRightLeg;
+    }
+    const glm::vec3 thigh_dir = safe_normalize(ik.mid_ws - hip_ws, -kUp);
+    const glm::vec3 shank_dir = safe_normalize(ik.end_ws - ik.mid_ws, thigh_dir);
+    const glm::vec3 bend = (ik.mid_ws - hip_ws) - (ik.end_ws - hip_ws) * 0.5f + pole * 1e-3f;
+    w[upper_leg] = {hip_ws, rotation_from_axes(RestFrame::leg, thigh_dir, bend)};
+    w[upper_leg + 1] = {ik.mid_ws, rotation_from_axes(RestFrame::leg, shank_dir, bend)};
+    w[upper_leg + 2] = {ik.end_ws, foot_rot};
+    w[upper_leg + 3] = {ik.end_ws + foot_rot * rest_offsets_ls_[upper_leg + 3], foot_rot};
+  }
+
+  // --- Balance (§2.1-2.3, Algorithms 1-3). -------------------------------------------------------
+  compute_com(out);
+  // COM velocity (for the extrapolated-COM switch); zero on the first tick after calibration.
+  com_velocity_ws_ = first_step_ ? glm::vec3(0.f) : (out.com_ws - prev_com_ws_) / dt_s;
+  prev_com_ws_ = out.com_ws;
+  first_step_ = false;
+  out.cop_ws = cop_ws;
+  evaluate_balance(out);
+
+  // --- Outputs. ----------------------------------------------------------------------------------
+  out.hmd_speed_mps = hmd_speed_mps_;
+  out.ground_y_m = ground_y_m_;
+  for (int f = 0; f < 2; ++f) {
+    const FootRuntime& foot = feet_[f];
+    FootOutput& fo = out.feet[f];
+    fo.state = foot.state;
+    fo.progress = foot.state == FootState::planted ? 0.f : foot.t;
+    fo.position_ws = foot.position_ws;
+    fo.target_ws = foot.state == FootState::planted ? foot.position_ws : foot.target_ws;
+    fo.yaw_rad = heading_yaw(foot.heading_ws);
+  }
+  out.local[0] = w[0];
+  for (int i = 1; i < kJointCount; ++i) {
+    const JointTransform& parent = w[kHumanoidParents[i]];
+    const glm::quat inverse_parent = glm::conjugate(parent.rotation);
+    out.local[i].rotation = inverse_parent * w[i].rotation;
+    out.local[i].position = inverse_parent * (w[i].position - parent.position);
+  }
+  return InputError::ok;
+}
+
+void BodySolver::compute_com(SolveOutput& out) const {
+  // §2.1: COM = Σ m_i P_i / Σ m_i with P_i each segment's own COM, placed along the segment by
+  // de Leva's longitudinal CM positions (body_profile.cpp).
+  const auto& w = out.world;
+  const auto pos = [&](Joint j) { return w[J(j)].position; };
+  const auto along = [&](Segment s, const glm::vec3& proximal, const glm::vec3& distal) {
+    return proximal + segment_com_fraction_[int(s)] * (distal - proximal);
+  };
+  glm::vec3 sum{0.f};
+  const auto add = [&](Segment s, const glm::vec3& p) { sum += segment_mass_kg_[int(s)] * p; };
+  const glm::vec3 vertex =
+      pos(Joint::head) + w[J(Joint::head)].rotation * glm::vec3(0.f, head_length_m_, 0.f);
+  add(Segment::head, along(Segment::head, vertex, pos(Joint::head)));
+  add(Segment::upper_trunk, along(Segment::upper_trunk, pos(Joint::neck), pos(Joint::chest)));
+  add(Segment::middle_trunk, along(Segment::middle_trunk, pos(Joint::chest), pos(Joint::spine)));
+  add(Segment::lower_trunk, along(Segment::lower_trunk, pos(Joint::spine), pos(Joint::hips)));
+  const float hand_m = hand_m_;
+  const float foot_m = foot_m_;
+  for (int side = 0; side < 2; ++side) {
+    const int ua = side == 0 ? J(Joint::left_upper_arm) : J(Joint::right_upper_arm);
+    const float s = side == 0 ? 1.f : -1.f;
+    add(Segment::upper_arm, along(Segment::upper_arm, w[ua].position, w[ua + 1].position));
+    add(Segment::forearm, along(Segment::forearm, w[ua + 1].position, w[ua + 2].position));
+    const glm::vec3 met3 =
+        w[ua + 2].position + w[ua + 2].rotation * glm::vec3(s * hand_m, 0.f, 0.f);
+    add(Segment::hand, along(Segment::hand, w[ua + 2].position, met3));
+    const int ul = side == 0 ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg);
+    add(Segment::thigh, along(Segment::thigh, w[ul].position, w[ul + 1].position));
+    add(Segment::shank, along(Segment::shank, w[ul + 1].position, w[ul + 2].position));
+    const glm::quat& foot_rot = w[ul + 2].rotation;
+    const glm::vec3 sole = feet_[side].position_ws;
+    const glm::vec3 heel = sole + foot_rot * glm::vec3(0.f, 0.f, -0.25f * foot_m);
+    const glm::vec3 toe_tip = sole + foot_rot * glm::vec3(0.f, 0.f, 0.75f * foot_m);
+    add(Segment::foot, along(Segment::foot, heel, toe_tip));
+  }
+  out.com_ws = sum / total_mass_kg_;
+}
+
+void BodySolver::evaluate_balance(SolveOutput& out) {
+  const SolverParams& p = params_;
+  const glm::vec3 cop = out.cop_ws;
+  // [embody] extrapolated COM: look ahead along the COM's horizontal velocity.
+  const glm::vec3 com = out.com_ws + flat(com_velocity_ws_) * p.com_velocity_lookahead_s;
+  const glm::vec3 q{com.x, ground_y_m_, com.z};
+  out.q_ws = q;
+  // Algorithm 1 line 1: θ = angle between COP->COM and the inverse of gravity.
+  out.theta_rad = angle_from_up(com - cop);
+  // Line 2: φ = signed angle from ImF (HMD forward on the ground) to ImD (COP -> Q).
+  const glm::vec3 imf = body_heading_ws_;
+  const glm::vec3 imd = q - cop;
+  out.phi_rad = signed_angle_about_up(imf, imd);
+  out.imbalanced = out.theta_rad > p.theta_trigger_rad;
+
+  // "The avatar cannot initiate a new step while either of the feet are in motion" (§2.4).
+  if (feet_[0].state != FootState::planted || feet_[1].state != FootState::planted ||
+      cooldown_s_ > 0.f) {
+    return;
+  }
+  const glm::vec3& left = feet_[0].position_ws;
+  const glm::vec3& right = feet_[1].position_ws;
+  if (out.imbalanced) {
+    // Lines 4-15: φ's quadrant picks F_D; then Algorithm 2 (Check Distance).
+    const Foot dynamic = dynamic_foot_for_phi(out.phi_rad);
+    const Foot stat = dynamic == Foot::left ? Foot::right : Foot::left;
+    const glm::vec3& fd = feet_[int(dynamic)].position_ws;
+    const glm::vec3& fs = feet_[int(stat)].position_ws;
+    const float fs_cop = glm::length(fs - cop);
+    const float fd_cop = glm::length(fd - cop);
+    if (fs_cop < p.check_distance_cop_m || fd_cop < p.check_distance_cop_m) {
+      if (glm::length(flat(q - fs)) <= p.check_distance_q_m) {
+        // Lines 2-5: F_D steps to the reflection of F_S through Q (Algorithm 3).
+        start_step(dynamic, step_target(fs, q, ground_y_m_), out);
+      } else {
+        // Lines 6-9: F_S has drifted too far from Q; it steps instead, reflected about F_D.
+        start_step(stat, step_target(fd, q, ground_y_m_), out);
+      }
+    } else {
+      // Lines 12-17: both feet are far from COP: reset them (Algorithm 5).
+      start_reset(Foot::left, out);
+      start_reset(Foot::right, out);
+    }
+    if (p.foot_yaw_follows_body) {
+      for (auto& foot : feet_) {
+        if (foot.state == FootState::stepping) {
+          foot.target_heading_ws = body_heading_ws_;
+        }
+      }
+    }
+    return;
+  }
+  // Line 16-17 (and every balanced tick): the planted feet stay on the ground; nothing to move.
+
+  if (p.max_stance_width_m > 0.f && glm::length(left - right) > p.max_stance_width_m) {
+    // [embody] Max stance width: the foot farther from Q returns under its hip.
+    const Foot far =
+        glm::length(flat(q - left)) >= glm::length(flat(q - right)) ? Foot::left : Foot::right;
+    start_step(far, neutral_foot_ws(far), out);
+    if (feet_[int(far)].state == FootState::stepping) {
+      feet_[int(far)].target_heading_ws = body_heading_ws_;
+    }
+    return;
+  }
+  if (p.turn_in_place_rad > 0.f) {
+    // [embody] Turn in place: the foot whose heading differs most from the body's steps round.
+    const float dl = std::fabs(signed_angle_about_up(feet_[0].heading_ws, body_heading_ws_));
+    const float dr = std::fabs(signed_angle_about_up(feet_[1].heading_ws, body_heading_ws_));
+    if (std::max(dl, dr) > p.turn_in_place_rad) {
+      const Foot turn = dl >= dr ? Foot::left : Foot::right;
+      start_step(turn, neutral_foot_ws(turn), out);
+      FootRuntime& foot = feet_[int(turn)];
+      if (foot.state == FootState::stepping) {
+        foot.target_heading_ws = body_heading_ws_;
+      } else {
+        foot.heading_ws = body_heading_ws_;  // already in place: turn on the spot
+      }
+    }
+  }
+}
+
+}  // namespace embody::core

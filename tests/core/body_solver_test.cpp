@@ -1,0 +1,557 @@
+#include "embody/core/body_solver.h"
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <optional>
+#include <random>
+
+#include <glm/geometric.hpp>
+
+#include <embody_test_matchers.h>
+
+#include "core_test_util.h"
+
+namespace embody::core {
+namespace {
+
+using test::standing_input;
+constexpr float kDt = 1.f / 60.f;
+
+BodySolver calibrated_solver(const SolverParams& params = SolverParams::seed()) {
+  BodySolver solver;
+  EXPECT_EQ(solver.calibrate(BodyProfile::average_male(), params, standing_input()),
+            CalibrationError::ok);
+  return solver;
+}
+
+// Leans the HMD slowly (0.3 m/s) towards `direction` (world, horizontal) until the first
+// step_started event; returns its foot, or nothing if no step started within 2 s. Slowly, so the
+// step starts just past θ = 10° with F_S near Q (Algorithm 2 then moves F_D, not F_S).
+std::optional<Foot> first_stepping_foot(const glm::vec3& direction) {
+  BodySolver solver = calibrated_solver();
+  SolveOutput out;
+  const glm::vec3 unit = glm::normalize(direction);
+  for (int tick = 0; tick < 120; ++tick) {
+    const glm::vec3 offset = unit * (0.3f * kDt * float(tick));
+    const TrackingInput in = standing_input(offset.x, offset.z);
+    EXPECT_EQ(solver.step(kDt, in, out), InputError::ok);
+    for (int e = 0; e < out.event_count; ++e) {
+      if (out.events[e].kind == StepEventKind::step_started) {
+        return out.events[e].foot;
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+// The user faces -Z: forward is -Z, their left is -X.
+TEST(Balance, LeftFootStepsWhenImbalanceIsForwardLeft) {
+  EXPECT_EQ(first_stepping_foot({-0.2f, 0.f, -0.2f}), Foot::left);
+}
+TEST(Balance, RightFootStepsWhenImbalanceIsForwardRight) {
+  EXPECT_EQ(first_stepping_foot({0.2f, 0.f, -0.2f}), Foot::right);
+}
+TEST(Balance, LeftFootStepsWhenImbalanceIsBackwardLeft) {
+  EXPECT_EQ(first_stepping_foot({-0.2f, 0.f, 0.3f}), Foot::left);
+}
+TEST(Balance, RightFootStepsWhenImbalanceIsBackwardRight) {
+  EXPECT_EQ(first_stepping_foot({0.2f, 0.f, 0.3f}), Foot::right);
+}
+
+TEST(Balance, NoStepWhileStandingStill) {
+  BodySolver solver = calibrated_solver();
+  SolveOutput out;
+  for (int tick = 0; tick < 600; ++tick) {
+    ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
+    ASSERT_EQ(out.event_count, 0);
+  }
+  EXPECT_LT(out.theta_rad, 0.05f);
+}
+
+TEST(Step, EndsWithinOneSecondExactlyAtItsTarget) {
+  SolverParams params = SolverParams::seed();
+  params.step_length_factor = 0.1f;  // a slow step: the 1 s limit decides when it lands
+  params.hmd_speed_factor = 0.f;
+  BodySolver solver = calibrated_solver(params);
+  SolveOutput out;
+  const TrackingInput in = standing_input(0.f, -0.25f);
+  int start_tick = -1;
+  glm::vec3 target{0.f};
+  Foot foot = Foot::left;
+  for (int tick = 0; tick < 300; ++tick) {
+    ASSERT_EQ(solver.step(kDt, in, out), InputError::ok);
+    for (int e = 0; e < out.event_count; ++e) {
+      const StepEvent& ev = out.events[e];
+      if (ev.kind == StepEventKind::step_started && start_tick < 0) {
+        start_tick = tick;
+        target = ev.target_ws;
+        foot = ev.foot;
+      } else if (ev.kind == StepEventKind::step_landed && start_tick >= 0) {
+        EXPECT_EQ(ev.foot, foot);
+        EXPECT_LE(float(tick - start_tick) * kDt, 1.f + 1e-4f);
+        EXPECT_GE(float(tick - start_tick) * kDt, 1.f - kDt);  // and it really was slow
+        EXPECT_EQ(ev.position_ws, target);
+        EXPECT_EQ(out.feet[int(foot)].position_ws, target);
+        EXPECT_EQ(out.feet[int(foot)].state, FootState::planted);
+        return;
+      }
+    }
+    if (start_tick >= 0 && tick > start_tick) {
+      const FootOutput& f = out.feet[int(foot)];
+      EXPECT_EQ(f.state, FootState::stepping);
+      EXPECT_GE(f.position_ws.y, 0.f);  // raised between P0 and P2
+    }
+  }
+  FAIL() << "no step landed";
+}
+
+TEST(Step, IsRaisedInTheMiddle) {
+  BodySolver solver = calibrated_solver();
+  SolveOutput out;
+  float max_height = 0.f;
+  for (int tick = 0; tick < 120; ++tick) {
+    ASSERT_EQ(solver.step(kDt, standing_input(0.f, -0.3f), out), InputError::ok);
+    for (const FootOutput& f : out.feet) {
+      max_height = std::max(max_height, f.position_ws.y);
+    }
+  }
+  EXPECT_GT(max_height, 0.05f);
+}
+
+// Property: across a long random walk at several dt, no tick has both feet in the air (except
+// Algorithm 5's documented reset of both feet), and a planted foot never moves.
+TEST(Property, OneFootAlwaysPlantedAndPlantedFeetNeverSlide) {
+  for (const SolverParams& params : {SolverParams::seed(), SolverParams::embody()}) {
+    BodySolver solver = calibrated_solver(params);
+    std::mt19937 rng(1234);
+    std::uniform_real_distribution<float> unit(-1.f, 1.f);
+    const float dts[] = {1.f / 30.f, 1.f / 60.f, 1.f / 90.f, 1.f / 120.f};
+    SolveOutput out;
+    glm::vec3 velocity{0.f}, position{0.f, 0.f, 0.f};
+    float yaw = 0.f, yaw_rate = 0.f;
+    std::array<FootState, 2> prev_state{FootState::planted, FootState::planted};
+    std::array<glm::vec3, 2> prev_pos{};
+    bool have_prev = false;
+    int both_resetting_ticks = 0;
+    int steps = 0;
+    for (int tick = 0; tick < 6000; ++tick) {
+      const float dt = dts[(tick / 500) % 4];
+      velocity += glm::vec3(unit(rng), 0.f, unit(rng)) * (4.f * dt);
+      velocity *= 0.98f;
+      if (glm::length(velocity) > 1.5f) {
+        velocity *= 1.5f / glm::length(velocity);
+      }
+      position += velocity * dt;
+      yaw_rate = 0.97f * yaw_rate + unit(rng) * 0.3f;
+      yaw += yaw_rate * dt;
+      TrackingInput in =
+          standing_input(position.x, position.z, yaw,
+                         test::kEyeHeightM - 0.1f * (1.f + std::sin(0.3f * float(tick) * dt)));
+      ASSERT_EQ(solver.step(dt, in, out), InputError::ok);
+      ASSERT_TRUE(test::all_finite(out)) << "tick " << tick;
+      const bool left_planted = out.feet[0].state == FootState::planted;
+      const bool right_planted = out.feet[1].state == FootState::planted;
+      const bool both_resetting =
+          out.feet[0].state == FootState::resetting && out.feet[1].state == FootState::resetting;
+      both_resetting_ticks += both_resetting;
+      ASSERT_TRUE(left_planted || right_planted || both_resetting) << "tick " << tick;
+      for (int f = 0; f < 2; ++f) {
+        if (out.feet[f].state == FootState::planted) {
+          EXPECT_EQ(out.feet[f].position_ws.y, solver.ground_y_m());
+        }
+        bool moved_by_event = false;
+        for (int e = 0; e < out.event_count; ++e) {
+          moved_by_event |= int(out.events[e].foot) == f;
+          steps += out.events[e].kind == StepEventKind::step_landed;
+        }
+        if (have_prev && prev_state[f] == FootState::planted &&
+            out.feet[f].state == FootState::planted && !moved_by_event) {
+          ASSERT_EQ(out.feet[f].position_ws, prev_pos[f])
+              << "foot " << f << " slid at tick " << tick;
+        }
+        prev_state[f] = out.feet[f].state;
+        prev_pos[f] = out.feet[f].position_ws;
+      }
+      have_prev = true;
+    }
+    EXPECT_GT(steps, 20);  // the walk really walked
+    EXPECT_EQ(both_resetting_ticks, 0) << "the random walk never needs Algorithm 5";
+  }
+}
+
+// Counts step_started events while the HMD leans 25 cm forward over 2.5 s and holds for 1 s.
+int steps_while_leaning_forward(const SolverParams& params) {
+  BodySolver solver = calibrated_solver(params);
+  SolveOutput out;
+  int steps = 0;
+  for (int tick = 0; tick < 210; ++tick) {
+    const float lean = std::min(0.25f, 0.1f * kDt * float(tick));
+    EXPECT_EQ(solver.step(kDt, standing_input(0.f, -lean), out), InputError::ok);
+    for (int e = 0; e < out.event_count; ++e) {
+      steps += out.events[e].kind == StepEventKind::step_started;
+    }
+  }
+  return steps;
+}
+
+TEST(EmbodySwitches, HipHingeLetsTheUserLeanWithoutStepping) {
+  SolverParams hinge = SolverParams::seed();
+  hinge.hip_hinge_max_m = 0.15f;
+  EXPECT_GT(steps_while_leaning_forward(SolverParams::seed()), 0);  // the paper cannot lean
+  EXPECT_EQ(steps_while_leaning_forward(hinge), 0);
+}
+
+// Largest angle between a foot's heading and the hips' heading after turning 90° left in place.
+float foot_misalignment_after_turning(const SolverParams& params) {
+  BodySolver solver = calibrated_solver(params);
+  SolveOutput out;
+  for (int tick = 0; tick < 180; ++tick) {
+    const float yaw = std::min(1.5707963f, 1.5707963f * kDt * float(tick));
+    EXPECT_EQ(solver.step(kDt, standing_input(0.f, 0.f, yaw), out), InputError::ok);
+  }
+  const glm::vec3 hips_forward = out.world[0].rotation * glm::vec3(0.f, 0.f, 1.f);
+  float worst = 0.f;
+  for (const FootOutput& foot : out.feet) {
+    const glm::vec3 foot_forward{std::sin(foot.yaw_rad), 0.f, std::cos(foot.yaw_rad)};
+    worst = std::max(worst, std::fabs(signed_angle_about_up(foot_forward, hips_forward)));
+  }
+  return worst;
+}
+
+TEST(EmbodySwitches, TurnInPlaceBringsTheFeetRoundWithTheBody) {
+  EXPECT_NEAR(foot_misalignment_after_turning(SolverParams::seed()), 1.5707963f, 0.05f);
+  SolverParams turn = SolverParams::seed();
+  turn.turn_in_place_rad = 0.7853982f;
+  EXPECT_LE(foot_misalignment_after_turning(turn), 0.7853982f + 1e-3f);  // within the threshold
+}
+
+TEST(EmbodySwitches, MaxStanceWidthBringsAWideFootBackUnderTheHip) {
+  SolverParams params = SolverParams::seed();
+  params.max_stance_width_m = 0.35f;
+  BodySolver solver = calibrated_solver(params);
+  SolveOutput out;
+  // Side-step right quickly, then stand: the paper's steps leave a wide stance.
+  for (int tick = 0; tick < 240; ++tick) {
+    const float x = std::min(0.5f, 1.0f * kDt * float(tick));
+    ASSERT_EQ(solver.step(kDt, standing_input(x, 0.f), out), InputError::ok);
+  }
+  EXPECT_LE(glm::length(out.feet[0].position_ws - out.feet[1].position_ws), 0.35f);
+}
+
+TEST(TrackingLoss, ResetsBothFeetForHalfASecondThenPlantsThemAtNeutral) {
+  BodySolver solver = calibrated_solver();
+  SolveOutput out;
+  for (int tick = 0; tick < 30; ++tick) {
+    ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
+  }
+  TrackingInput lost = standing_input();
+  lost.valid_mask = kHmdValid | kRightValid;  // the left controller disappears
+  ASSERT_EQ(solver.step(kDt, lost, out), InputError::ok);
+  ASSERT_EQ(out.event_count, 2);
+  EXPECT_EQ(out.events[0].kind, StepEventKind::reset_started);
+  EXPECT_EQ(out.events[1].kind, StepEventKind::reset_started);
+  int ticks = 0;
+  for (;;) {
+    ASSERT_EQ(solver.step(kDt, lost, out), InputError::ok);
+    ++ticks;
+    if (out.event_count > 0) {
+      break;
+    }
+    ASSERT_EQ(out.feet[0].state, FootState::resetting);
+    ASSERT_EQ(out.feet[1].state, FootState::resetting);
+    ASSERT_LT(ticks, 100);
+  }
+  EXPECT_EQ(ticks, 30);  // 0.5 s at 60 Hz
+  EXPECT_EQ(out.events[0].kind, StepEventKind::reset_ended);
+  EXPECT_EQ(out.feet[0].state, FootState::planted);
+  EXPECT_EQ(out.feet[1].state, FootState::planted);
+  // Neutral: under the hip joints, on the ground, facing the body's heading.
+  const glm::vec3 left_hip = out.world[index_of(Joint::left_upper_leg)].position;
+  EXPECT_NEAR(out.feet[0].position_ws.x, left_hip.x, 0.02f);
+  EXPECT_EQ(out.feet[0].position_ws.y, 0.f);
+}
+
+TEST(TrackingLoss, HeldHmdKeepsTheBodyStill) {
+  BodySolver solver = calibrated_solver();
+  SolveOutput out;
+  ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
+  const glm::vec3 head = out.world[index_of(Joint::head)].position;
+  TrackingInput lost = standing_input(3.f, 3.f);  // garbage in an untracked pose is ignored
+  lost.valid_mask = 0;
+  for (int tick = 0; tick < 60; ++tick) {
+    ASSERT_EQ(solver.step(kDt, lost, out), InputError::ok);
+  }
+  EXPECT_VEC3_NEAR(out.world[index_of(Joint::head)].position, head, 1e-6f);
+}
+
+TEST(Ik, ArmsReachTrackedControllersAndReportUnreachableOnes) {
+  BodySolver solver = calibrated_solver();
+  SolveOutput out;
+  TrackingInput in = standing_input();
+  ASSERT_EQ(solver.step(kDt, in, out), InputError::ok);
+  EXPECT_EQ(out.ik_unreachable_mask & (kIkLeftArm | kIkRightArm), 0);
+  const glm::vec3 wrist = in.left_controller.position_ws +
+                          in.left_controller.orientation_ws * glm::vec3(0.f, 0.f, 0.07f);
+  EXPECT_VEC3_NEAR(out.world[index_of(Joint::left_hand)].position, wrist, 1e-4f);
+  in.right_controller.position_ws += glm::vec3(2.f, 0.f, 0.f);
+  ASSERT_EQ(solver.step(kDt, in, out), InputError::ok);
+  EXPECT_EQ(out.ik_unreachable_mask & kIkRightArm, kIkRightArm);
+  EXPECT_EQ(out.ik_unreachable_mask & kIkLeftArm, 0);
+}
+
+TEST(Ik, LegsReachPlantedFeetWhenStanding) {
+  BodySolver solver = calibrated_solver();
+  SolveOutput out;
+  ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
+  EXPECT_EQ(out.ik_unreachable_mask & (kIkLeftLeg | kIkRightLeg), 0);
+  const glm::vec3 ankle = out.world[index_of(Joint::left_foot)].position;
+  EXPECT_NEAR(ankle.x, out.feet[0].position_ws.x, 1e-4f);
+  EXPECT_NEAR(ankle.z, out.feet[0].position_ws.z, 1e-4f);
+}
+
+TEST(Pose, LocalTransformsRebuildTheWorldTransforms) {
+  BodySolver solver = calibrated_solver();
+  SolveOutput out;
+  ASSERT_EQ(solver.step(kDt, standing_input(0.1f, -0.1f, 0.5f), out), InputError::ok);
+  for (int i = 1; i < kJointCount; ++i) {
+    const JointTransform& parent = out.world[kHumanoidParents[i]];
+    EXPECT_QUAT_NEAR(parent.rotation * out.local[i].rotation, out.world[i].rotation, 1e-3f);
+    EXPECT_VEC3_NEAR(parent.position + parent.rotation * out.local[i].position,
+                     out.world[i].position, 1e-5f);
+  }
+}
+
+// Forward kinematics agree with the solved positions: each bone's world rotation turns its child's
+// rest offset into the direction of the child (the spine is excluded: the hips stay upright while
+// the trunk tilts). Checked on a bent, leaning, turned pose.
+TEST(Pose, BoneRotationsPointAtTheirChildren) {
+  BodySolver solver = calibrated_solver(SolverParams::embody());
+  SolveOutput out;
+  TrackingInput in = standing_input(0.1f, -0.1f, 0.7f, test::kEyeHeightM - 0.3f);
+  in.left_controller.position_ws += glm::vec3(0.1f, 0.3f, -0.2f);
+  in.right_controller.position_ws += glm::vec3(-0.1f, 0.1f, -0.3f);
+  for (int tick = 0; tick < 30; ++tick) {
+    ASSERT_EQ(solver.step(kDt, in, out), InputError::ok);
+  }
+  const auto rest = solver.rest_offsets_ls();
+  for (int i = 1; i < kJointCount; ++i) {
+    if (i == index_of(Joint::spine)) {
+      continue;
+    }
+    const JointTransform& parent = out.world[kHumanoidParents[i]];
+    const glm::vec3 actual = glm::normalize(out.world[i].position - parent.position);
+    const glm::vec3 expected = glm::normalize(parent.rotation * rest[i]);
+    SCOPED_TRACE(joint_name(static_cast<Joint>(i)));
+    EXPECT_VEC3_NEAR(actual, expected, 2e-3f);
+  }
+}
+
+TEST(Pose, UserFacingMinusZGivesHipsAHalfTurnAboutY) {
+  BodySolver solver = calibrated_solver();
+  SolveOutput out;
+  ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
+  EXPECT_QUAT_NEAR(out.world[0].rotation, glm::quat(0.f, 0.f, 1.f, 0.f), 1e-4f);
+  // The avatar's left (+X in model space) is the user's left (-X in world space).
+  EXPECT_LT(out.world[index_of(Joint::left_upper_leg)].position.x, 0.f);
+}
+
+TEST(Degenerate, HmdExactlyAboveCopGivesZeroThetaAndNoStep) {
+  BodySolver solver = calibrated_solver();
+  SolveOutput out;
+  ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
+  // Move the HMD so the COM sits exactly over COP: run until settled, then check θ ~ 0, φ finite.
+  for (int tick = 0; tick < 60; ++tick) {
+    ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
+  }
+  EXPECT_LT(out.theta_rad, 0.02f);
+  EXPECT_TRUE(std::isfinite(out.phi_rad));
+  EXPECT_FALSE(out.imbalanced);
+  EXPECT_EQ(out.event_count, 0);
+}
+
+TEST(Degenerate, LookingStraightDownOrUpKeepsAFiniteHeading) {
+  BodySolver solver = calibrated_solver();
+  SolveOutput out;
+  for (const float pitch : {-1.5707963f, 1.5707963f}) {
+    TrackingInput in = standing_input();
+    in.hmd.orientation_ws = glm::angleAxis(pitch, glm::vec3(1.f, 0.f, 0.f));
+    ASSERT_EQ(solver.step(kDt, in, out), InputError::ok);
+    EXPECT_TRUE(test::all_finite(out));
+    // Heading still -Z: hips keep the half turn.
+    EXPECT_QUAT_NEAR(out.world[0].rotation, glm::quat(0.f, 0.f, 1.f, 0.f), 1e-3f);
+  }
+}
+
+TEST(Degenerate, ControllersOnTheShouldersAndOnTheHeadStayFinite) {
+  BodySolver solver = calibrated_solver();
+  SolveOutput out;
+  ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
+  TrackingInput in = standing_input();
+  in.left_controller.position_ws = out.world[index_of(Joint::left_upper_arm)].position;
+  in.right_controller.position_ws = in.hmd.position_ws;
+  for (int tick = 0; tick < 10; ++tick) {
+    ASSERT_EQ(solver.step(kDt, in, out), InputError::ok);
+    EXPECT_TRUE(test::all_finite(out));
+  }
+}
+
+TEST(Degenerate, CrouchingBelowLegReachReportsUnreachableLegs) {
+  BodySolver solver = calibrated_solver();
+  SolveOutput out;
+  for (int tick = 0; tick < 30; ++tick) {
+    ASSERT_EQ(solver.step(kDt, standing_input(0.f, 0.f, 0.f, 2.0f), out), InputError::ok);
+  }
+  EXPECT_NE(out.ik_unreachable_mask & (kIkLeftLeg | kIkRightLeg), 0);  // on tiptoe beyond reach
+  EXPECT_TRUE(test::all_finite(out));
+}
+
+TEST(Errors, StepRejectsBadInputAndLeavesOutputUntouched) {
+  BodySolver solver;
+  SolveOutput out;
+  EXPECT_EQ(solver.step(kDt, standing_input(), out), InputError::not_calibrated);
+  solver = calibrated_solver();
+  ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
+  const SolveOutput before = out;
+  TrackingInput bad = standing_input();
+  bad.hmd.orientation_ws = glm::quat(0.5f, 0.f, 0.f, 0.f);
+  EXPECT_EQ(solver.step(kDt, bad, out), InputError::non_unit_rotation);
+  EXPECT_EQ(solver.step(0.f, standing_input(), out), InputError::bad_dt);
+  EXPECT_EQ(solver.step(std::nanf(""), standing_input(), out), InputError::bad_dt);
+  EXPECT_EQ(std::memcmp(&before.world, &out.world, sizeof(out.world)), 0);
+  EXPECT_EQ(before.com_ws, out.com_ws);
+}
+
+TEST(Errors, CalibrationRejectsBadProfileAndUntrackedHmd) {
+  BodySolver solver;
+  EXPECT_EQ(
+      solver.calibrate(BodyProfile{Sex::male, 1.f, 1.7f}, SolverParams::seed(), standing_input()),
+      CalibrationError::bad_profile);
+  TrackingInput in = standing_input();
+  in.valid_mask = kLeftValid | kRightValid;
+  EXPECT_EQ(solver.calibrate(BodyProfile{}, SolverParams::seed(), in),
+            CalibrationError::hmd_not_tracked);
+  EXPECT_EQ(solver.calibrate(BodyProfile{}, SolverParams::seed(), standing_input(0, 0, 0, 0.5f)),
+            CalibrationError::height_out_of_range);
+  EXPECT_FALSE(solver.calibrated());
+}
+
+TEST(Calibration, ScalesTheAvatarToTheEyeHeight) {
+  BodySolver solver;
+  ASSERT_EQ(solver.calibrate(BodyProfile{}, SolverParams::seed(), standing_input(0, 0, 0, 1.5f)),
+            CalibrationError::ok);
+  EXPECT_NEAR(solver.stature_m(), 1.5f / 0.936f, 1e-5f);
+  EXPECT_EQ(solver.ground_y_m(), 0.f);
+}
+
+TEST(Calibration, FixedAvatarMovesTheGroundToMatchEyeHeight) {
+  SolverParams params = SolverParams::seed();
+  params.calibration_mode = CalibrationMode::fixed_avatar_ground_offset;
+  BodySolver solver;
+  ASSERT_EQ(solver.calibrate(BodyProfile{Sex::female, 60.f, 1.70f}, params,
+                             standing_input(0, 0, 0, 1.5f)),
+            CalibrationError::ok);
+  EXPECT_FLOAT_EQ(solver.stature_m(), 1.70f);
+  EXPECT_NEAR(solver.ground_y_m(), 1.5f - 0.936f * 1.70f, 1e-5f);
+  SolveOutput out;
+  ASSERT_EQ(solver.step(kDt, standing_input(0, 0, 0, 1.5f), out), InputError::ok);
+  EXPECT_EQ(out.feet[0].position_ws.y, solver.ground_y_m());
+}
+
+TEST(Trunk, SpringDamperSettlesWithoutOvershootAtEveryDt) {
+  glm::vec3 settled[2];
+  int k = 0;
+  for (const float dt : {1.f / 30.f, 1.f / 120.f}) {
+    BodySolver solver = calibrated_solver();
+    SolveOutput out;
+    ASSERT_EQ(solver.step(dt, standing_input(), out), InputError::ok);
+    const float start_y = out.world[0].position.y;
+    float min_y = start_y;
+    const TrackingInput crouch = standing_input(0.f, 0.f, 0.f, test::kEyeHeightM - 0.2f);
+    for (int tick = 0; tick < int(2.f / dt); ++tick) {
+      ASSERT_EQ(solver.step(dt, crouch, out), InputError::ok);
+      min_y = std::min(min_y, out.world[0].position.y);
+    }
+    const float final_y = out.world[0].position.y;
+    EXPECT_NEAR(start_y - final_y, 0.2f, 0.01f);
+    EXPECT_GE(min_y, final_y - 1e-3f);  // critically damped: no overshoot
+    settled[k++] = out.world[0].position;
+  }
+  EXPECT_VEC3_NEAR(settled[0], settled[1], 1e-3f);
+}
+
+// --- Determinism ---------------------------------------------------------------------------
+
+std::uint64_t fnv1a(std::uint64_t hash, float value) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &value, sizeof bits);
+  for (int i = 0; i < 4; ++i) {
+    hash ^= (bits >> (8 * i)) & 0xffu;
+    hash *= 0x100000001b3ull;
+  }
+  return hash;
+}
+
+std::uint64_t hash_output(std::uint64_t h, const SolveOutput& out) {
+  const auto v3 = [&](const glm::vec3& v) { h = fnv1a(fnv1a(fnv1a(h, v.x), v.y), v.z); };
+  const auto q4 = [&](const glm::quat& q) {
+    h = fnv1a(fnv1a(fnv1a(fnv1a(h, q.x), q.y), q.z), q.w);
+  };
+  for (int i = 0; i < kJointCount; ++i) {
+    v3(out.world[i].position);
+    q4(out.world[i].rotation);
+    v3(out.local[i].position);
+    q4(out.local[i].rotation);
+  }
+  v3(out.com_ws);
+  v3(out.cop_ws);
+  v3(out.q_ws);
+  h = fnv1a(fnv1a(h, out.theta_rad), out.phi_rad);
+  for (const FootOutput& f : out.feet) {
+    h = fnv1a(h, float(f.state));
+    h = fnv1a(h, f.progress);
+    v3(f.position_ws);
+  }
+  h = fnv1a(h, float(out.event_count));
+  return h;
+}
+
+// A scripted session: walk in a circle, turn, crouch, lose and regain tracking.
+TrackingInput scripted(int tick) {
+  const float t = float(tick) / 60.f;
+  const float angle = 0.25f * t;
+  TrackingInput in = standing_input(1.5f * std::sin(angle), 1.5f * std::cos(angle) - 1.5f,
+                                    -angle + 0.3f * std::sin(0.7f * t),
+                                    test::kEyeHeightM - 0.15f * (1.f + std::sin(0.2f * t)) * 0.5f);
+  in.time_s = double(t);
+  if (tick % 1000 > 950) {
+    in.valid_mask = kHmdValid | kRightValid;
+  }
+  return in;
+}
+
+std::uint64_t run_scripted(const SolverParams& params) {
+  BodySolver solver = calibrated_solver(params);
+  SolveOutput out;
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (int tick = 0; tick < 10000; ++tick) {
+    EXPECT_EQ(solver.step(1.f / 60.f, scripted(tick), out), InputError::ok);
+    h = hash_output(h, out);
+  }
+  return h;
+}
+
+TEST(Determinism, SameInputsGiveBitIdenticalOutputs) {
+  EXPECT_EQ(run_scripted(SolverParams::seed()), run_scripted(SolverParams::seed()));
+}
+
+// The committed hash of 10,000 scripted ticks with the seed parameters. It changes whenever the
+// solver's arithmetic changes; update it deliberately (and say why in the commit).
+TEST(Determinism, TenThousandScriptedTicksMatchTheCommittedHash) {
+  constexpr std::uint64_t kExpected = 0xebfae6f864915aafull;
+  EXPECT_EQ(run_scripted(SolverParams::seed()), kExpected)
+      << std::hex << "got 0x" << run_scripted(SolverParams::seed());
+}
+
+}  // namespace
+}  // namespace embody::core
