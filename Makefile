@@ -34,7 +34,7 @@ demo: build
 
 bench:
 	@$(MAKE) --no-print-directory build PRESET=release
-	@build/release/bench/embody-bench-solver --benchmark_counters_tabular=true
+	@build/release/bench/embody_core_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 dev asan release:
 	@$(MAKE) --no-print-directory test PRESET=$@
