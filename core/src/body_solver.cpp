@@ -189,7 +189,9 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
   stature_m_ = stature;
   ground_y_m_ = ground;
   standing_eye_height_m_ = eye_height_ws - ground;
-  const HumanoidProportions proportions = default_proportions(profile.sex);
+  const HumanoidProportions proportions = params.joint_centre_proportions
+                                              ? joint_centre_proportions(profile.sex)
+                                              : default_proportions(profile.sex);
   humanoid_rest_offsets(profile.sex, stature, proportions, rest_offsets_ls_);
   // The eyes (HMD) relative to the head joint, in the head's frame (avatar: +Z forward).
   eye_offset_ms_ = glm::vec3(0.f, (params.eye_height_ratio - proportions.chin_height) * stature,
@@ -225,6 +227,11 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
   body_heading_ws_ = glm::dot(heading, heading) > 1e-8f ? heading / glm::length(heading)
                                                         : glm::vec3(0.f, 0.f, -1.f);
 
+  hips_heading_ws_ = body_heading_ws_;
+  turn_heading_ws_ = body_heading_ws_;
+  stance_half_width_m_ = params.stance_width_m > 0.f
+                             ? 0.5f * params.stance_width_m
+                             : std::fabs(rest_offsets_ls_[J(Joint::left_upper_leg)].x);
   // Feet under the hips, planted, facing the body's heading.
   const glm::quat head_rot = standing.hmd.orientation_ws * kYawPi;
   const glm::vec3 head_ws = standing.hmd.position_ws - head_rot * eye_offset_ms_;
@@ -242,11 +249,10 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
 }
 
 glm::vec3 BodySolver::neutral_foot_ws(Foot foot) const {
-  const glm::vec3 hip_offset_ms =
-      rest_offsets_ls_[foot == Foot::left ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg)];
+  const float side = foot == Foot::left ? stance_half_width_m_ : -stance_half_width_m_;
   // The avatar's left (+X) in world space is the heading turned a quarter clockwise from above.
   const glm::vec3 left_ws{body_heading_ws_.z, 0.f, -body_heading_ws_.x};
-  glm::vec3 p = hips_ws_ + left_ws * hip_offset_ms.x;
+  glm::vec3 p = hips_ws_ + left_ws * side;
   p.y = ground_y_m_;
   return p;
 }
@@ -267,7 +273,7 @@ void BodySolver::start_step(Foot which, const glm::vec3& target_in, SolveOutput&
   FootRuntime& foot = feet_[int(which)];
   glm::vec3 target = target_in;
   target.y = ground_y_m_;
-  if (params_.max_step_length_m > 0.f) {
+  if (params_.max_step_length_m > 0.f && params_.gait_step_duration_s <= 0.f) {
     // [embody] keep the target within reach of the hips.
     const glm::vec3 hips_ground{hips_ws_.x, ground_y_m_, hips_ws_.z};
     const glm::vec3 d = target - hips_ground;
@@ -317,8 +323,10 @@ void BodySolver::advance_feet(float dt_s, SolveOutput& out) {
     if (foot.state == FootState::stepping) {
       // Algorithm 4 line 6: t += dt * (10 |step| + 10 |HMD speed|), at least dt / 1 s.
       const float modifier =
-          step_speed_modifier(foot.speed_modifier, hmd_speed_mps_, params_.step_length_factor,
-                              params_.hmd_speed_factor, params_.max_step_duration_s);
+          params_.gait_step_duration_s > 0.f
+              ? foot.speed_modifier  // [embody] 1 / the step's duration, set at its start
+              : step_speed_modifier(foot.speed_modifier, hmd_speed_mps_, params_.step_length_factor,
+                                    params_.hmd_speed_factor, params_.max_step_duration_s);
       foot.t += dt_s * modifier;
       foot.elapsed_s += dt_s;
       // §2.4 rule 2: land no later than max_step_duration_s (the tolerance absorbs float sums).
@@ -330,8 +338,9 @@ void BodySolver::advance_feet(float dt_s, SolveOutput& out) {
         cooldown_s_ = params_.step_cooldown_s;
         push_event(out, which, StepEventKind::step_landed, foot.position_ws, foot.target_ws);
       } else {
-        foot.position_ws = quadratic_bezier(foot.start_ws, foot.apex_ws, foot.target_ws, foot.t);
-        foot.heading_ws = mix_headings(foot.start_heading_ws, foot.target_heading_ws, foot.t);
+        const float u = params_.step_easing ? smoothstep01(foot.t) : foot.t;
+        foot.position_ws = quadratic_bezier(foot.start_ws, foot.apex_ws, foot.target_ws, u);
+        foot.heading_ws = mix_headings(foot.start_heading_ws, foot.target_heading_ws, u);
       }
     } else if (foot.state == FootState::resetting) {
       // Algorithm 5 line 2: wait, while the uncontrolled foot falls back to neutral.
@@ -388,11 +397,41 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   }
   prev_hmd_position_ws_ = hmd.position_ws;
   const float raw_speed = (mask & kHmdValid) ? glm::length(hmd_delta) / dt_s : 0.f;
+  {
+    // [embody] the filtered horizontal velocity (hinge fade, gait prediction).
+    const glm::vec3 raw_velocity = (mask & kHmdValid) ? flat(hmd_delta) / dt_s : glm::vec3(0.f);
+    hmd_velocity_ws_ +=
+        (raw_velocity - hmd_velocity_ws_) * (dt_s / (params_.hmd_speed_filter_tau_s + dt_s));
+  }
   if (params_.hmd_speed_filter_tau_s > 0.f) {
     hmd_speed_mps_ +=
         (raw_speed - hmd_speed_mps_) * (dt_s / (params_.hmd_speed_filter_tau_s + dt_s));
   } else {
     hmd_speed_mps_ = raw_speed;
+  }
+
+  if (params_.gait_bob_min_m > 0.f) {
+    // [embody] Head bob: a minimum of the HMD height after a real fall is a gait event.
+    const float y = hmd.position_ws.y;
+    const float vy = first_step_ ? 0.f : (y - bob_prev_y_) / dt_s;
+    bob_prev_y_ = y;
+    const float previous = bob_velocity_;
+    bob_velocity_ += (vy - bob_velocity_) * (dt_s / (0.05f + dt_s));
+    bob_since_min_s_ += dt_s;
+    bob_peak_y_ = std::max(bob_peak_y_, y);
+    if (bob_pending_s_ >= 0.f) {
+      bob_pending_s_ -= dt_s;
+      if (bob_pending_s_ < -0.3f) {
+        bob_pending_s_ = -1.f;  // missed (a foot was still moving): forget it
+      }
+    }
+    if (previous < 0.f && bob_velocity_ >= 0.f && bob_since_min_s_ > 0.3f &&
+        bob_peak_y_ - y >= params_.gait_bob_min_m && glm::length(hmd_velocity_ws_) > 0.25f) {
+      bob_pending_s_ = params_.gait_bob_delay_s;
+      bob_period_s_ = std::min(bob_since_min_s_, 0.8f);
+      bob_since_min_s_ = 0.f;
+      bob_peak_y_ = y;
+    }
   }
 
   // Heading of the body: the HMD's forward on the ground; looking straight up or down, the HMD's
@@ -417,7 +456,20 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
 
   // --- Upper body: head on the HMD, neck below it, hips on a spring-damper (§2). ----------------
   SolverParams const& p = params_;
-  const glm::quat body_rot = heading_rotation(body_heading_ws_);
+  turn_heading_ws_ = p.turn_heading_tau_s > 0.f ? mix_headings(turn_heading_ws_, body_heading_ws_,
+                                                               dt_s / (p.turn_heading_tau_s + dt_s))
+                                                : body_heading_ws_;
+  if (p.hips_yaw_feet_weight > 0.f) {
+    // [embody] trunk twist: the pelvis turns part-way between the feet and the head.
+    const glm::vec3 feet_heading = mix_headings(feet_[0].heading_ws, feet_[1].heading_ws, 0.5f);
+    const glm::vec3 h = glm::dot(feet_heading, body_heading_ws_) > -0.5f
+                            ? mix_headings(body_heading_ws_, feet_heading, p.hips_yaw_feet_weight)
+                            : body_heading_ws_;
+    hips_heading_ws_ = h;
+  } else {
+    hips_heading_ws_ = body_heading_ws_;
+  }
+  const glm::quat body_rot = heading_rotation(hips_heading_ws_);
   const glm::quat head_rot = hmd.orientation_ws * kYawPi;
   const glm::vec3 head_ws = hmd.position_ws - head_rot * eye_offset_ms_;
   // Neck half-way between the body's heading and the head (normalised lerp on the short arc).
@@ -435,6 +487,42 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     if (l > p.hip_hinge_max_m) {
       lean *= p.hip_hinge_max_m / l;
     }
+    if (p.hinge_fade_speed_mps > 0.f) {
+      // [embody] walking: the pelvis rides under the head, not back over the lagging feet.
+      lean *= 1.f - smoothstep01(glm::length(hmd_velocity_ws_) / p.hinge_fade_speed_mps);
+    }
+  }
+  const glm::vec3 body_forward = body_rot * glm::vec3(0.f, 0.f, 1.f);
+  if (p.crouch_pelvis_share > 0.f) {
+    // [embody] Crouch and bend: beyond a dead zone (head bob, nodding), the pelvis follows the
+    // head down by a share of its drop (the knees bend) and the trunk flexes at the hips for the
+    // rest, which puts the pelvis behind the head.
+    const float drop = std::max(
+        0.f, standing_eye_height_m_ - (hmd.position_ws.y - ground_y_m_) - p.crouch_dead_zone_m);
+    const float vertical = std::max(trunk_m - (1.f - p.crouch_pelvis_share) * drop, 0.3f * trunk_m);
+    lean -= body_forward * std::sqrt(trunk_m * trunk_m - vertical * vertical);
+  }
+  if (p.hunch_from_hands_gain > 0.f) {
+    // [embody] Hunch: hands hanging behind the eyes mean the trunk leans forward.
+    const float shoulder_y = neck_ws.y - 0.5f * rest_offsets_ls_[J(Joint::head)].y;
+    float sum = 0.f;
+    int count = 0;
+    for (int side = 0; side < 2; ++side) {
+      if ((mask & (side == 0 ? kLeftValid : kRightValid)) == 0) {
+        continue;
+      }
+      const Pose& c = side == 0 ? last_left_ : last_right_;
+      const glm::vec3 wrist =
+          c.position_ws + c.orientation_ws * glm::vec3(0.f, 0.f, p.grip_to_wrist_m);
+      if (wrist.y < shoulder_y) {
+        sum += glm::dot(flat(hmd.position_ws - wrist), body_forward);
+        ++count;
+      }
+    }
+    const float excess = count > 0 ? std::max(0.f, sum / float(count) - eye_offset_ms_.z) : 0.f;
+    hunch_m_ +=
+        (p.hunch_from_hands_gain * excess - hunch_m_) * (dt_s / (p.hunch_filter_tau_s + dt_s));
+    lean -= body_forward * hunch_m_;
   }
   if (p.crouch_hips_back_factor > 0.f) {
     // [embody] Crouch: the hips move back as the head drops below standing height.
@@ -445,8 +533,12 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   if (lean_m > 0.7f * trunk_m) {
     lean *= 0.7f * trunk_m / lean_m;
   }
-  const glm::vec3 hips_target =
+  glm::vec3 hips_target =
       neck_ws + lean - kUp * std::sqrt(std::max(trunk_m * trunk_m - glm::dot(lean, lean), 0.f));
+  if (p.leg_reach_drop_max_m > 0.f) {
+    // [embody] Drop the pelvis (up to the limit) so that both legs reach their feet.
+    hips_target.y -= std::min(leg_reach_drop_m(hips_target, body_rot), p.leg_reach_drop_max_m);
+  }
   if (first_step_) {
     hips_ws_ = hips_target;
     hips_velocity_ws_ = glm::vec3(0.f);
@@ -576,6 +668,21 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   return InputError::ok;
 }
 
+float BodySolver::leg_reach_drop_m(const glm::vec3& hips_ws, const glm::quat& hips_rot) const {
+  const float reach = 0.995f * (thigh_m_ + shank_m_);
+  float drop = 0.f;
+  for (int side = 0; side < 2; ++side) {
+    const int upper_leg = side == 0 ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg);
+    const glm::vec3 hip_ws = hips_ws + hips_rot * rest_offsets_ls_[upper_leg];
+    const float ankle_y = feet_[side].position_ws.y - rest_offsets_ls_[upper_leg + 3].y / 0.7f;
+    const glm::vec3 d = flat(hip_ws - feet_[side].position_ws);
+    const float horizontal2 = glm::dot(d, d);
+    const float highest = ankle_y + std::sqrt(std::max(reach * reach - horizontal2, 0.f));
+    drop = std::max(drop, hip_ws.y - highest);
+  }
+  return drop;
+}
+
 void BodySolver::compute_com(SolveOutput& out) const {
   // §2.1: COM = Σ m_i P_i / Σ m_i with P_i each segment's own COM, placed along the segment by
   // de Leva's longitudinal CM positions (body_profile.cpp).
@@ -614,6 +721,77 @@ void BodySolver::compute_com(SolveOutput& out) const {
   out.com_ws = sum / total_mass_kg_;
 }
 
+void BodySolver::evaluate_gait(SolveOutput& out) {
+  const SolverParams& p = params_;
+  if (feet_[0].state != FootState::planted || feet_[1].state != FootState::planted ||
+      cooldown_s_ > 0.f) {
+    return;  // one foot always on the ground, as in the paper
+  }
+  // Each foot's spot: beside the pelvis on the ground, across the body's heading; where it will
+  // be gait_predict_s from now decides whether the foot steps.
+  const glm::vec3 root{hips_ws_.x, ground_y_m_, hips_ws_.z};
+  const glm::vec3 left_ws{body_heading_ws_.z, 0.f, -body_heading_ws_.x};
+  const glm::vec3 velocity = flat(hmd_velocity_ws_);
+  float best_score = 0.f;
+  int best = -1;
+  float duration = p.gait_step_duration_s;
+  float landing_s = duration;  // when the real foot will be down again, from now
+  float trigger = std::max(p.gait_trigger_m, 1e-3f);
+  if (p.gait_bob_min_m > 0.f && bob_since_min_s_ < 1.f) {
+    // Walking with a head bob: steps start at the bob's minima, lasting most of a period.
+    if (bob_pending_s_ >= -0.3f && bob_pending_s_ <= 0.f) {
+      trigger = 0.05f;
+      landing_s = std::max(bob_period_s_ - p.gait_bob_delay_s + bob_pending_s_, 0.25f);
+      duration = std::clamp(p.gait_bob_step_share * landing_s, 0.2f, 0.6f);
+    } else {
+      trigger *= p.gait_bob_trigger_factor;
+    }
+  }
+  for (int f = 0; f < 2; ++f) {
+    const glm::vec3 spot = root + left_ws * (f == 0 ? stance_half_width_m_ : -stance_half_width_m_);
+    const float error =
+        glm::length(flat(spot + velocity * p.gait_predict_s - feet_[f].position_ws));
+    float score = error / trigger;
+    if (p.turn_in_place_rad > 0.f) {
+      const float yaw = std::fabs(signed_angle_about_up(feet_[f].heading_ws, turn_heading_ws_));
+      score = std::max(score, yaw / p.turn_in_place_rad);
+    }
+    if (f == last_stepped_) {
+      score *= 0.7f;  // alternate feet when both would step
+    }
+    if (score > best_score) {
+      best_score = score;
+      best = f;
+    }
+  }
+  if (best < 0 || best_score <= 1.f) {
+    return;
+  }
+  const Foot which = static_cast<Foot>(best);
+  const glm::vec3 spot =
+      root + left_ws * (best == 0 ? stance_half_width_m_ : -stance_half_width_m_);
+  glm::vec3 target = spot + velocity * (landing_s + p.gait_lead_s);
+  if (p.max_step_length_m > 0.f) {
+    // Within reach of where the pelvis will be when the foot lands.
+    const glm::vec3 landing_root = root + velocity * landing_s;
+    const glm::vec3 d = target - landing_root;
+    const float length = glm::length(d);
+    if (length > p.max_step_length_m) {
+      target = landing_root + d * (p.max_step_length_m / length);
+    }
+  }
+  start_step(which, target, out);
+  bob_pending_s_ = -1.f;
+  FootRuntime& foot = feet_[best];
+  if (foot.state == FootState::stepping) {
+    foot.speed_modifier = 1.f / duration;
+    foot.target_heading_ws = body_heading_ws_;
+  } else {
+    foot.heading_ws = body_heading_ws_;  // already in place: turn on the spot
+  }
+  last_stepped_ = std::uint8_t(best);
+}
+
 void BodySolver::evaluate_balance(SolveOutput& out) {
   const SolverParams& p = params_;
   const glm::vec3 cop = out.cop_ws;
@@ -628,6 +806,10 @@ void BodySolver::evaluate_balance(SolveOutput& out) {
   const glm::vec3 imd = q - cop;
   out.phi_rad = signed_angle_about_up(imf, imd);
   out.imbalanced = out.theta_rad > p.theta_trigger_rad;
+  if (p.gait_step_duration_s > 0.f) {
+    evaluate_gait(out);  // [embody] predictive gait instead of Algorithms 1-3
+    return;
+  }
 
   // "The avatar cannot initiate a new step while either of the feet are in motion" (§2.4).
   if (feet_[0].state != FootState::planted || feet_[1].state != FootState::planted ||

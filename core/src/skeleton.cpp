@@ -160,13 +160,24 @@ HumanoidProportions default_proportions(Sex sex) {
   return p;
 }
 
+HumanoidProportions joint_centre_proportions(Sex sex) {
+  HumanoidProportions p = default_proportions(sex);
+  p.chin_height = 0.910f;  // the head joint: skull base
+  p.neck_height = 0.865f;  // C7
+  p.shoulder_width = 0.215f;
+  p.hip_height = 0.550f;    // hip joint centres of optical-capture skeletons
+  p.knee_height = 0.290f;   // knee joint centre
+  p.ankle_height = 0.030f;  // ankle joint centre (talocrural axis)
+  return p;
+}
+
 void humanoid_rest_offsets(Sex sex, float stature_m, const HumanoidProportions& p,
                            std::span<glm::vec3, kJointCount> out) {
   (void)sex;  // the sex enters through `p` (default_proportions)
   const float h = stature_m;
   // Model-space rest positions (T-pose, facing +Z, left = +X), then offsets child - parent.
   glm::vec3 pos[kJointCount];
-  const float trunk = (p.shoulder_height - p.hip_height) * h;
+  const float trunk = (p.neck_height - p.hip_height) * h;
   const float upper_trunk = p.upper_trunk_share * trunk;
   const float middle_trunk = p.middle_trunk_share * trunk;
   const float lower_trunk = trunk - upper_trunk - middle_trunk;

@@ -6,18 +6,31 @@ namespace embody::core {
 
 SolverParams SolverParams::embody() {
   SolverParams p = seed();
-  // Initial guesses; a later pass tunes them against mocap (docs/solver.md, "Presets").
+  // Fitted against data/mocap with embody-eval (docs/solver.md, "Embody improvements").
   p.max_step_height_m = 0.12f;      // apex 6 cm: the seed's 0.5 * |step| is a high knee lift
   p.hmd_speed_filter_tau_s = 0.1f;  // §3.3: low-pass instead of raw frame differences
   p.hmd_speed_horizontal = true;    // nodding is not walking
-  p.hip_hinge_max_m = 0.15f;        // lean up to 15 cm without stepping (§3.4.1 complaint)
-  p.crouch_hips_back_factor = 0.3f;
-  p.max_stance_width_m = 0.45f;  // §3.4.1: "doing a split"
-  p.com_velocity_lookahead_s = 0.1f;
+  p.crouch_pelvis_share = 0.4f;
+  p.crouch_dead_zone_m = 0.05f;
+  p.hunch_from_hands_gain = 1.5f;
+  p.max_stance_width_m = 0.45f;      // §3.4.1: "doing a split"
   p.turn_in_place_rad = 0.7853982f;  // 45°, as RenIK's turn threshold
   p.foot_yaw_follows_body = true;
-  p.step_cooldown_s = 0.05f;
-  p.max_step_length_m = 0.6f;
+  p.turn_heading_tau_s = 0.8f;
+  p.step_cooldown_s = 0.08f;
+  p.max_step_length_m = 0.5f;
+  p.joint_centre_proportions = true;
+  p.gait_step_duration_s = 0.45f;
+  p.gait_trigger_m = 0.32f;
+  p.gait_predict_s = 0.1f;
+  p.gait_lead_s = 0.27f;
+  p.hips_yaw_feet_weight = 0.3f;
+  p.step_easing = true;
+  p.stance_width_m = 0.28f;  // VRIK's footDistance is 0.3 m
+  p.gait_bob_min_m = 0.004f;
+  p.gait_bob_trigger_factor = 3.f;
+  p.gait_bob_step_share = 0.5f;
+  p.gait_bob_delay_s = 0.15f;
   return p;
 }
 
@@ -42,15 +55,44 @@ std::string_view to_string(ParamsError error) {
 }
 
 ParamsError validate(const SolverParams& p) {
-  const float fields[] = {
-      p.eye_height_ratio,         p.theta_trigger_rad,       p.grip_to_wrist_m,
-      p.check_distance_cop_m,     p.check_distance_q_m,      p.step_length_factor,
-      p.hmd_speed_factor,         p.max_step_duration_s,     p.step_height_factor,
-      p.max_step_height_m,        p.reset_duration_s,        p.hmd_speed_filter_tau_s,
-      p.trunk_stiffness,          p.trunk_damping,           p.trunk_max_lag_m,
-      p.hip_hinge_max_m,          p.crouch_hips_back_factor, p.max_stance_width_m,
-      p.com_velocity_lookahead_s, p.turn_in_place_rad,       p.step_cooldown_s,
-      p.max_step_length_m};
+  const float fields[] = {p.eye_height_ratio,
+                          p.theta_trigger_rad,
+                          p.grip_to_wrist_m,
+                          p.check_distance_cop_m,
+                          p.check_distance_q_m,
+                          p.step_length_factor,
+                          p.hmd_speed_factor,
+                          p.max_step_duration_s,
+                          p.step_height_factor,
+                          p.max_step_height_m,
+                          p.reset_duration_s,
+                          p.hmd_speed_filter_tau_s,
+                          p.trunk_stiffness,
+                          p.trunk_damping,
+                          p.trunk_max_lag_m,
+                          p.hip_hinge_max_m,
+                          p.crouch_hips_back_factor,
+                          p.max_stance_width_m,
+                          p.com_velocity_lookahead_s,
+                          p.turn_in_place_rad,
+                          p.step_cooldown_s,
+                          p.max_step_length_m,
+                          p.hinge_fade_speed_mps,
+                          p.crouch_pelvis_share,
+                          p.leg_reach_drop_max_m,
+                          p.gait_step_duration_s,
+                          p.gait_trigger_m,
+                          p.gait_predict_s,
+                          p.gait_lead_s,
+                          p.stance_width_m,
+                          p.hips_yaw_feet_weight,
+                          p.crouch_dead_zone_m,
+                          p.gait_bob_min_m,
+                          p.gait_bob_step_share,
+                          p.gait_bob_trigger_factor,
+                          p.gait_bob_delay_s,
+                          p.hunch_from_hands_gain,
+                          p.hunch_filter_tau_s};
   for (const float f : fields) {
     if (!std::isfinite(f)) {
       return ParamsError::non_finite;

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <optional>
 #include <random>
+#include <vector>
 
 #include <glm/geometric.hpp>
 
@@ -237,6 +238,134 @@ TEST(EmbodySwitches, MaxStanceWidthBringsAWideFootBackUnderTheHip) {
     ASSERT_EQ(solver.step(kDt, standing_input(x, 0.f), out), InputError::ok);
   }
   EXPECT_LE(glm::length(out.feet[0].position_ws - out.feet[1].position_ws), 0.35f);
+}
+
+// --- [embody] gait, posture and body model -------------------------------------------------
+
+// Walks 4 s along -Z at 1.2 m/s with a 2 cm head bob at 1.8 steps/s; returns the step events.
+std::vector<StepEvent> walk_with_head_bob(BodySolver& solver, SolveOutput& out) {
+  std::vector<StepEvent> events;
+  for (int tick = 0; tick < 240; ++tick) {
+    const float t = kDt * float(tick);
+    const float z = -(t < 0.5f ? 1.2f * t * t : 1.2f * (t - 0.25f));   // 1.2 m/s after 0.5 s
+    const float bob = 0.01f * std::cos(2.f * 3.14159265f * 0.9f * t);  // minima 1.8 per s
+    EXPECT_EQ(solver.step(kDt, standing_input(0.f, z, 0.f, test::kEyeHeightM - 0.01f + bob), out),
+              InputError::ok);
+    for (int e = 0; e < out.event_count; ++e) {
+      if (out.events[e].kind == StepEventKind::step_started) {
+        events.push_back(out.events[e]);
+      }
+    }
+  }
+  return events;
+}
+
+TEST(EmbodyGait, WalkingAlternatesFeetWithFewLongStepsLandingAheadOfThePelvis) {
+  const SolverParams params = SolverParams::embody();
+  BodySolver solver = calibrated_solver(params);
+  SolveOutput out;
+  const std::vector<StepEvent> steps = walk_with_head_bob(solver, out);
+  // 4.6 m walked: about 7 steps of ~0.6 m (the paper's preset takes several times more).
+  ASSERT_GE(steps.size(), 5u);
+  EXPECT_LE(steps.size(), 10u);
+  for (std::size_t i = 1; i < steps.size(); ++i) {
+    EXPECT_NE(steps[i].foot, steps[i - 1].foot) << "step " << i;
+  }
+  for (std::size_t i = 2; i < steps.size(); ++i) {
+    EXPECT_GT(glm::length(steps[i].target_ws - steps[i].position_ws), 0.5f) << "step " << i;
+  }
+  // The feet end up near the body, one of them ahead of where the pelvis was at the last lift.
+  EXPECT_LT(std::fabs(out.feet[0].position_ws.z - out.world[0].position.z), 0.8f);
+  EXPECT_TRUE(test::all_finite(out));
+}
+
+TEST(EmbodyGait, StandingStillAndLookingRoundTakesNoStep) {
+  BodySolver solver = calibrated_solver(SolverParams::embody());
+  SolveOutput out;
+  int steps = 0;
+  for (int tick = 0; tick < 240; ++tick) {
+    // Look 60 degrees left for 0.3 s every second: a glance, not a turn.
+    const float yaw = (tick % 60) < 18 ? 1.0471976f : 0.f;
+    ASSERT_EQ(solver.step(kDt, standing_input(0.f, 0.f, yaw), out), InputError::ok);
+    for (int e = 0; e < out.event_count; ++e) {
+      steps += out.events[e].kind == StepEventKind::step_started;
+    }
+  }
+  EXPECT_EQ(steps, 0);
+}
+
+TEST(EmbodyGait, TurningInPlaceBringsTheFeetRound) {
+  const SolverParams params = SolverParams::embody();
+  BodySolver solver = calibrated_solver(params);
+  SolveOutput out;
+  for (int tick = 0; tick < 240; ++tick) {
+    const float yaw = std::min(1.5707963f, 1.5707963f * kDt * float(tick));
+    ASSERT_EQ(solver.step(kDt, standing_input(0.f, 0.f, yaw), out), InputError::ok);
+  }
+  const glm::vec3 heading{-1.f, 0.f, 0.f};  // facing -Z turned 90 degrees left
+  for (const FootOutput& foot : out.feet) {
+    // Foot yaw: avatar convention (0 faces +Z); the body faces the user's heading.
+    const glm::vec3 toes{std::sin(foot.yaw_rad), 0.f, std::cos(foot.yaw_rad)};
+    EXPECT_LE(std::fabs(signed_angle_about_up(toes, heading)), params.turn_in_place_rad + 1e-3f);
+  }
+}
+
+TEST(EmbodyPosture, CrouchLowersThePelvisAndBendsItBehindTheHead) {
+  BodySolver solver = calibrated_solver(SolverParams::embody());
+  SolveOutput out;
+  for (int tick = 0; tick < 60; ++tick) {
+    ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
+  }
+  const glm::vec3 standing_pelvis = out.world[0].position;
+  for (int tick = 0; tick < 60; ++tick) {
+    ASSERT_EQ(solver.step(kDt, standing_input(0.f, 0.f, 0.f, test::kEyeHeightM - 0.4f), out),
+              InputError::ok);
+  }
+  const glm::vec3 pelvis = out.world[0].position;
+  const glm::vec3 head = out.world[index_of(Joint::head)].position;
+  // The pelvis takes the dead zone and crouch_pelvis_share of the rest of the 0.4 m drop
+  // (0.05 + 0.4 * 0.35 = 0.19 m; a little more where the trunk's lean is capped at 0.7 of its
+  // length), far less than the head ...
+  EXPECT_GT(standing_pelvis.y - pelvis.y, 0.15f);
+  EXPECT_LT(standing_pelvis.y - pelvis.y, 0.3f);
+  // ... and the trunk flexes for the rest: the pelvis sits behind (+Z) the head.
+  EXPECT_GT(pelvis.z - head.z, 0.25f);
+  EXPECT_EQ(out.event_count, 0);
+}
+
+TEST(EmbodyPosture, HandsHangingBehindTheEyesMoveThePelvisBack) {
+  SolverParams params = SolverParams::embody();
+  BodySolver solver = calibrated_solver(params);
+  SolveOutput out;
+  TrackingInput in = standing_input();
+  for (int tick = 0; tick < 60; ++tick) {
+    ASSERT_EQ(solver.step(kDt, in, out), InputError::ok);
+  }
+  const float upright = out.world[0].position.z - out.world[index_of(Joint::head)].position.z;
+  // Bent over a ball: the hands hang 0.2 m further behind the eyes.
+  in.left_controller.position_ws.z += 0.2f;
+  in.right_controller.position_ws.z += 0.2f;
+  for (int tick = 0; tick < 120; ++tick) {
+    ASSERT_EQ(solver.step(kDt, in, out), InputError::ok);
+  }
+  const float bent = out.world[0].position.z - out.world[index_of(Joint::head)].position.z;
+  EXPECT_NEAR(bent - upright, params.hunch_from_hands_gain * 0.2f, 0.05f);
+}
+
+TEST(EmbodyBodyModel, JointCentreProportionsPutHeadNeckAndShouldersWhereCapturesHaveThem) {
+  BodySolver solver = calibrated_solver(SolverParams::embody());
+  SolveOutput out;
+  for (int tick = 0; tick < 30; ++tick) {
+    ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
+  }
+  const float h = solver.stature_m();
+  EXPECT_NEAR(out.world[index_of(Joint::head)].position.y, 0.910f * h, 0.01f);
+  EXPECT_NEAR(out.world[index_of(Joint::neck)].position.y, 0.865f * h, 0.01f);
+  EXPECT_NEAR(glm::length(out.world[index_of(Joint::left_upper_arm)].position -
+                          out.world[index_of(Joint::right_upper_arm)].position),
+              0.215f * h, 0.005f);
+  EXPECT_NEAR(glm::length(out.feet[0].position_ws - out.feet[1].position_ws),
+              SolverParams::embody().stance_width_m, 0.01f);
 }
 
 TEST(TrackingLoss, ResetsBothFeetForHalfASecondThenPlantsThemAtNeutral) {
@@ -543,6 +672,7 @@ std::uint64_t run_scripted(const SolverParams& params) {
 
 TEST(Determinism, SameInputsGiveBitIdenticalOutputs) {
   EXPECT_EQ(run_scripted(SolverParams::seed()), run_scripted(SolverParams::seed()));
+  EXPECT_EQ(run_scripted(SolverParams::embody()), run_scripted(SolverParams::embody()));
 }
 
 // The committed hash of 10,000 scripted ticks with the seed parameters. It changes whenever the

@@ -141,6 +141,8 @@ class BodySolver {
   void solve_pose(const TrackingInput& input, SolveOutput& out);
   void advance_feet(float dt_s, SolveOutput& out);
   void evaluate_balance(SolveOutput& out);
+  void evaluate_gait(SolveOutput& out);
+  float leg_reach_drop_m(const glm::vec3& hips_ws, const glm::quat& hips_rot) const;
   void start_step(Foot foot, const glm::vec3& target_ws, SolveOutput& out);
   void start_reset(Foot foot, SolveOutput& out);
   glm::vec3 neutral_foot_ws(Foot foot) const;
@@ -173,6 +175,22 @@ class BodySolver {
   // The avatar's heading: unit horizontal vector, where its +Z (forward) points in world space.
   // Kept as a vector, not an angle, so the tick needs no sin/cos (docs/solver.md, determinism).
   glm::vec3 body_heading_ws_{0.f, 0.f, -1.f};
+  // [embody] The pelvis' heading (= body_heading_ws_ unless hips_yaw_feet_weight > 0).
+  glm::vec3 hips_heading_ws_{0.f, 0.f, -1.f};
+  // [embody] The low-passed heading of the turn-in-place check.
+  glm::vec3 turn_heading_ws_{0.f, 0.f, -1.f};
+  // [embody] Low-passed horizontal HMD velocity (m/s), for the hinge fade and the gait.
+  glm::vec3 hmd_velocity_ws_{0.f};
+  float hunch_m_ = 0.f;              // [embody] low-passed pelvis set-back from the hands
+  float stance_half_width_m_ = 0.f;  // a foot's neutral spot beside the pelvis
+  std::uint8_t last_stepped_ = 1;    // the foot that stepped last (gait alternation)
+  // [embody] head bob tracking (gait phase).
+  float bob_prev_y_ = 0.f;
+  float bob_velocity_ = 0.f;      // low-passed vertical HMD velocity, m/s
+  float bob_peak_y_ = 0.f;        // highest HMD height since the last minimum
+  float bob_since_min_s_ = 10.f;  // time since the last gait minimum
+  float bob_period_s_ = 0.55f;    // last time between gait minima
+  float bob_pending_s_ = -1.f;    // >= 0: a bob-timed step starts when this reaches 0
 
   // Trunk spring-damper state.
   glm::vec3 hips_ws_{0.f};

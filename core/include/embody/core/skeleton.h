@@ -137,7 +137,7 @@ struct HumanoidProportions {
   // Heights above the floor, fractions of stature.
   float eye_height = 0.936f;       // Winter Fig. 4.1
   float chin_height = 0.870f;      // head joint (skull base, approximated at chin level)
-  float shoulder_height = 0.818f;  // acromion; upper arm joints and the neck joint
+  float shoulder_height = 0.818f;  // acromion; the upper arm joints
   float hip_height = 0.530f;       // greater trochanter ~ hip joint centres; the hips joint
   float knee_height = 0.285f;
   float ankle_height = 0.039f;
@@ -154,11 +154,20 @@ struct HumanoidProportions {
   // 242.1 / 215.5 / 145.7 mm, female 228.0 / 205.3 / 181.5 mm.
   float upper_trunk_share = 0.401f;
   float middle_trunk_share = 0.357f;
+  // Height of the neck joint, fraction of stature (the seed's table: at shoulder height).
+  float neck_height = 0.818f;
 };
 
 // The default proportions for a sex. Drillis & Contini do not differ by sex; the trunk split does
 // (de Leva 1996: UPT/MPT/LPT length ratios differ between males and females).
 HumanoidProportions default_proportions(Sex sex);
+
+// [embody] The same body with the joints where a skeleton's joint centres are: the head joint at
+// the skull base (atlanto-occipital joint, about 2 cm below the tragion: 0.910 H), the neck joint
+// at C7 (cervicale height 0.865 H, ANSUR II means), the upper arm joints at the glenohumeral
+// centres, 0.215 H apart (biacromial breadth 0.259 H less the deltoid and joint offsets).
+// SolverParams::joint_centre_proportions selects it.
+HumanoidProportions joint_centre_proportions(Sex sex);
 
 // Rest offsets (parent space, metres) of the canonical 22-joint humanoid scaled to `stature_m`.
 // Never allocates: used by the solver at calibration.

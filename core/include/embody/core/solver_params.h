@@ -100,6 +100,9 @@ struct SolverParams {
   // Turn in place: when the HMD's heading differs from the feet's mean heading by more than this,
   // the foot that trails steps to re-align (the paper has no turning rule). 0 = off.
   float turn_in_place_rad = 0.f;
+  // [embody] The turn-in-place check (gait mode) uses the HMD heading low-passed with this time
+  // constant, seconds: looking round for a moment does not turn the feet. 0 = the raw heading.
+  float turn_heading_tau_s = 0.f;
   // Foot yaw following the body: a stepping foot turns to the body's heading while it moves (paper:
   // a foot's rotation is only reset by Algorithm 5).
   bool foot_yaw_follows_body = false;
@@ -108,6 +111,57 @@ struct SolverParams {
   // The step target is pulled back to within this horizontal distance from the hips, metres, so the
   // leg can reach it. 0 = off.
   float max_step_length_m = 0.f;
+
+  // --- [embody] gait, posture and body model (docs/solver.md, "Embody improvements") ----------
+  // Joint-centre proportions: the head joint at the skull base (0.910 H), the neck joint at C7
+  // (0.865 H) and the shoulder joints at the glenohumeral centres (0.215 H apart) instead of the
+  // chin, acromion height and biacromial breadth of the seed's table (docs/solver.md).
+  bool joint_centre_proportions = false;
+  // The hip hinge fades out as the filtered horizontal HMD speed rises to this (m/s): while
+  // walking the pelvis rides under the head, not back over the lagging feet. 0 = no fade.
+  float hinge_fade_speed_mps = 0.f;
+  // Crouch and bend: when the head drops below standing by more than crouch_dead_zone_m, the
+  // pelvis follows the head down by the dead zone plus this share of the rest (the knees bend)
+  // and the trunk flexes at the hips for the remainder, which moves the pelvis back behind the
+  // head (the hip hinge of bending over). 0 = off (the trunk hangs straight below the neck).
+  float crouch_pelvis_share = 0.f;
+  // Only the part of the head's drop beyond this counts for the crouch and bend, metres.
+  float crouch_dead_zone_m = 0.f;
+  // Hunch from the hands: hanging arms hang from the shoulders, so hands that sit farther behind
+  // the eyes (along the heading) than a standing body's eyes are ahead of its shoulders tell
+  // that the trunk leans forward; the pelvis is moved back behind the neck by this gain times
+  // that excess (low-passed over hunch_filter_tau_s). Only hands below the shoulders count.
+  // 0 = off.
+  float hunch_from_hands_gain = 0.f;
+  float hunch_filter_tau_s = 0.3f;
+  // The pelvis drops by up to this much so that the legs can still reach the planted feet
+  // (VRIK's body drop). 0 = off.
+  float leg_reach_drop_max_m = 0.f;
+  // Predictive gait: when > 0 the paper's Algorithms 1-3 no longer trigger steps. A planted foot
+  // steps when it is farther than gait_trigger_m from where it should be gait_predict_s from
+  // now (its spot beside the pelvis, moved on with the filtered HMD velocity); it lands where
+  // that spot will be gait_lead_s after the step ends, and the step takes this long (s).
+  float gait_step_duration_s = 0.f;
+  float gait_trigger_m = 0.f;
+  float gait_predict_s = 0.f;
+  float gait_lead_s = 0.f;
+  // Gait phase from the head bob: a walking head is lowest when a foot is about to lift off, so
+  // a minimum of the HMD height (after a fall of at least gait_bob_min_m, while the HMD moves
+  // faster than 0.25 m/s) starts the trailing foot's step, timed to end by the next minimum
+  // (gait_bob_step_share of the last bob period). Between minima the distance trigger needs
+  // gait_bob_trigger_factor x gait_trigger_m. 0 = off.
+  float gait_bob_min_m = 0.f;
+  float gait_bob_step_share = 0.85f;
+  float gait_bob_delay_s = 0.1f;  // the minimum is a heel strike; the other foot lifts this later
+  float gait_bob_trigger_factor = 2.f;
+  // Lateral distance between the feet's neutral spots, metres; 0 = the hip joints' width.
+  float stance_width_m = 0.f;
+  // The pelvis' heading is this mix of the feet's mean heading and the HMD's (0 = the HMD's,
+  // the paper: the trunk turns with the head).
+  float hips_yaw_feet_weight = 0.f;
+  // Ease each step in and out (smoothstep on the Bézier parameter): no jerk at lift-off and
+  // landing.
+  bool step_easing = false;
 
   // The paper's values (FIELD.md §1 readings).
   static SolverParams seed() { return SolverParams{}; }
