@@ -18,7 +18,7 @@ RULES = [
      "core knows GLM and the standard library only: no I/O, Boost, JSON or threads"),
     ("proto", [r"^embody/(core|server|client)/", r"^glm/", r"^boost/", r"^openssl/"],
      "proto knows bytes and JSON, never core, GLM or Boost"),
-    ("server/sim", [r"^boost/", r"^openssl/", r"^embody/server/net/"],
+    ("server/sim", [r"^boost/", r"^openssl/", r"^embody/server/net/", r"^net/"],
      "the simulation compiles without Boost; only server/net includes Beast"),
     ("clients", [r"^embody/(core|server)/"],
      "clients talk to the server through proto only"),

@@ -1,0 +1,29 @@
+# embody-server: server/sim (no Boost) <- server/net (Beast, OpenSSL) <- main.
+# docs/architecture.md gives the allowed edges; scripts/check_layers.py enforces them.
+
+# The simulation: rooms, the fixed tick, pose validation, frames, record/replay, demo bots.
+add_library(embody_sim STATIC
+  sim/log.cpp
+  sim/metrics.cpp
+  sim/pose_guard.cpp
+  sim/hub.cpp
+  sim/recording.cpp
+  sim/bvh.cpp
+  sim/demo_bots.cpp
+  app/config.cpp)
+target_include_directories(embody_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(embody_sim PUBLIC embody_core embody_proto nlohmann_json::nlohmann_json
+                      Threads::Threads PRIVATE embody_options)
+
+# The network layer: the only code that includes Beast (server.cpp is the one heavy TU).
+add_library(embody_net STATIC
+  net/server.cpp
+  net/token.cpp
+  net/static_files.cpp)
+target_include_directories(embody_net PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(embody_net PUBLIC embody_sim Boost::headers OpenSSL::SSL OpenSSL::Crypto
+                      Threads::Threads PRIVATE embody_options)
+target_compile_definitions(embody_net PRIVATE BOOST_ASIO_NO_DEPRECATED)
+
+add_executable(embody-server main.cpp)
+target_link_libraries(embody-server PRIVATE embody_net embody_sim embody_options)

@@ -1,0 +1,39 @@
+// The network layer: one port for HTTP (/healthz, /readyz, /metrics, /v1/rooms, static files)
+// and WebSocket (proto::kEndpointPath, subprotocol proto::kSubprotocol), plain or TLS.
+// Sessions live by shared_from_this, run on a strand each, keep one write in flight and a bounded
+// outgoing queue. Only this part includes Beast; the simulation (server/sim) never does.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "app/config.h"
+#include "sim/hub.h"
+#include "sim/metrics.h"
+
+namespace embody::server {
+
+class NetServer {
+ public:
+  NetServer(const Config& config, Hub& hub, Metrics& metrics);
+  ~NetServer();
+  NetServer(const NetServer&) = delete;
+  NetServer& operator=(const NetServer&) = delete;
+
+  /// Loads TLS material, binds and listens. Start-up: throws std::runtime_error on failure.
+  void listen();
+  std::uint16_t port() const;
+  /// Runs the network threads until shutdown completes (SIGINT/SIGTERM or request_shutdown).
+  /// On a signal: stops accepting, closes every WebSocket with 1001 within 2 s, then returns.
+  void run();
+  /// Same as receiving SIGTERM (thread-safe).
+  void request_shutdown();
+
+  struct Impl;  // public so the sessions in server.cpp can name it; defined there only
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace embody::server

@@ -1,0 +1,360 @@
+#include "sim/recording.h"
+
+#include <bit>
+#include <cstring>
+#include <map>
+#include <vector>
+
+#include "sim/hub.h"
+
+namespace embody::server {
+namespace {
+
+constexpr char kMagic[8] = {'E', 'M', 'B', 'R', 'E', 'C', '0', '1'};
+
+class Out {
+ public:
+  void u8(std::uint8_t v) { buf_.push_back(v); }
+  void u16(std::uint16_t v) {
+    for (int i = 0; i < 2; ++i)
+      buf_.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  void u32(std::uint32_t v) {
+    for (int i = 0; i < 4; ++i)
+      buf_.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  void u64(std::uint64_t v) {
+    for (int i = 0; i < 8; ++i)
+      buf_.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  void f32(float v) { u32(std::bit_cast<std::uint32_t>(v)); }
+  void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
+  void bytes(std::string_view s) { buf_.insert(buf_.end(), s.begin(), s.end()); }
+  void write_to(std::FILE* f) {
+    if (f != nullptr && !buf_.empty())
+      std::fwrite(buf_.data(), 1, buf_.size(), f);
+    buf_.clear();
+  }
+
+ private:
+  std::vector<std::uint8_t> buf_;
+};
+
+class In {
+ public:
+  explicit In(std::FILE* f) : f_(f) {}
+  bool ok() const { return ok_; }
+  void raw(void* p, std::size_t n) {
+    if (ok_ && std::fread(p, 1, n, f_) != n)
+      ok_ = false;
+  }
+  std::uint8_t u8() {
+    std::uint8_t b[1] = {0};
+    raw(b, 1);
+    return b[0];
+  }
+  std::uint16_t u16() {
+    std::uint8_t b[2] = {0, 0};
+    raw(b, 2);
+    return static_cast<std::uint16_t>(b[0] | (b[1] << 8));
+  }
+  std::uint32_t u32() {
+    std::uint8_t b[4] = {};
+    raw(b, 4);
+    std::uint32_t v = 0;
+    for (int i = 3; i >= 0; --i)
+      v = (v << 8) | b[i];
+    return v;
+  }
+  std::uint64_t u64() {
+    std::uint8_t b[8] = {};
+    raw(b, 8);
+    std::uint64_t v = 0;
+    for (int i = 7; i >= 0; --i)
+      v = (v << 8) | b[i];
+    return v;
+  }
+  float f32() { return std::bit_cast<float>(u32()); }
+  double f64() { return std::bit_cast<double>(u64()); }
+  std::string str(std::size_t n) {
+    std::string s(n, '\0');
+    if (n > 0)
+      raw(s.data(), n);
+    return s;
+  }
+
+ private:
+  std::FILE* f_;
+  bool ok_ = true;
+};
+
+void head(Out& o, RecordKind kind, std::uint64_t tick) {
+  o.u8(static_cast<std::uint8_t>(kind));
+  o.u64(tick);
+}
+
+}  // namespace
+
+std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (std::uint8_t b : bytes) {
+    h ^= b;
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+bool RecordWriter::open(const std::string& path, std::string_view room, int tick_hz) {
+  close();
+  file_ = std::fopen(path.c_str(), "wb");
+  if (file_ == nullptr)
+    return false;
+  Out o;
+  o.bytes(std::string_view(kMagic, sizeof kMagic));
+  o.u32(static_cast<std::uint32_t>(tick_hz));
+  o.u16(static_cast<std::uint16_t>(room.size()));
+  o.bytes(room);
+  o.write_to(file_);
+  return true;
+}
+
+void RecordWriter::join(std::uint64_t tick, std::uint16_t id, std::string_view name,
+                        const proto::BodyProfile& profile) {
+  Out o;
+  head(o, RecordKind::kJoin, tick);
+  o.u16(id);
+  o.u16(static_cast<std::uint16_t>(name.size()));
+  o.bytes(name);
+  o.u8(static_cast<std::uint8_t>(profile.sex));
+  o.f32(profile.mass_kg);
+  o.u8(profile.height_m.has_value() ? 1 : 0);
+  o.f32(profile.height_m.value_or(0.f));
+  o.write_to(file_);
+}
+
+void RecordWriter::leave(std::uint64_t tick, std::uint16_t id) {
+  Out o;
+  head(o, RecordKind::kLeave, tick);
+  o.u16(id);
+  o.write_to(file_);
+}
+
+void RecordWriter::calibrate(std::uint64_t tick, std::uint16_t id,
+                             const proto::CalibrateMessage& m) {
+  Out o;
+  head(o, RecordKind::kCalibrate, tick);
+  o.u16(id);
+  o.u8(static_cast<std::uint8_t>((m.sex ? 1 : 0) | (m.mass_kg ? 2 : 0) | (m.height_m ? 4 : 0)));
+  o.u8(static_cast<std::uint8_t>(m.sex.value_or(proto::Sex::kFemale)));
+  o.f32(m.mass_kg.value_or(0.f));
+  o.f32(m.height_m.value_or(0.f));
+  o.write_to(file_);
+}
+
+void RecordWriter::pose(std::uint64_t tick, std::uint16_t id, const proto::PoseMessage& p) {
+  Out o;
+  head(o, RecordKind::kPose, tick);
+  o.u16(id);
+  o.u32(p.seq);
+  o.f64(p.client_time_s);
+  o.u8(p.valid_mask);
+  for (const auto& d : p.devices) {
+    o.f32(d.position_ws.x);
+    o.f32(d.position_ws.y);
+    o.f32(d.position_ws.z);
+    o.f32(d.orientation_ws.x);
+    o.f32(d.orientation_ws.y);
+    o.f32(d.orientation_ws.z);
+    o.f32(d.orientation_ws.w);
+  }
+  o.write_to(file_);
+}
+
+void RecordWriter::frame(std::uint64_t tick, std::span<const std::uint8_t> bytes) {
+  Out o;
+  head(o, RecordKind::kFrame, tick);
+  o.u32(static_cast<std::uint32_t>(bytes.size()));
+  o.u64(fnv1a64(bytes));
+  o.write_to(file_);
+}
+
+void RecordWriter::flush() {
+  if (file_ != nullptr)
+    std::fflush(file_);
+}
+
+void RecordWriter::close() {
+  if (file_ != nullptr) {
+    std::fclose(file_);
+    file_ = nullptr;
+  }
+}
+
+RecordReader::~RecordReader() {
+  if (file_ != nullptr)
+    std::fclose(file_);
+}
+
+bool RecordReader::open(const std::string& path, std::string& error) {
+  file_ = std::fopen(path.c_str(), "rb");
+  if (file_ == nullptr) {
+    error = "cannot open '" + path + "'";
+    return false;
+  }
+  In in(file_);
+  char magic[8] = {};
+  in.raw(magic, sizeof magic);
+  if (!in.ok() || std::memcmp(magic, kMagic, sizeof magic) != 0) {
+    error = "'" + path + "' is not an embody recording";
+    return false;
+  }
+  tick_hz_ = static_cast<int>(in.u32());
+  room_ = in.str(in.u16());
+  if (!in.ok() || tick_hz_ < 30 || tick_hz_ > 120) {
+    error = "'" + path + "' has a bad header";
+    return false;
+  }
+  return true;
+}
+
+bool RecordReader::next(RecordEvent& e) {
+  if (file_ == nullptr)
+    return false;
+  In in(file_);
+  const std::uint8_t kind = in.u8();
+  if (!in.ok())
+    return false;
+  e.kind = static_cast<RecordKind>(kind);
+  e.tick = in.u64();
+  switch (e.kind) {
+    case RecordKind::kJoin: {
+      e.avatar_id = in.u16();
+      e.name = in.str(in.u16());
+      e.profile.sex = static_cast<proto::Sex>(in.u8());
+      e.profile.mass_kg = in.f32();
+      const bool has_height = in.u8() != 0;
+      const float h = in.f32();
+      e.profile.height_m = has_height ? std::optional<float>(h) : std::nullopt;
+      break;
+    }
+    case RecordKind::kLeave:
+      e.avatar_id = in.u16();
+      break;
+    case RecordKind::kCalibrate: {
+      e.avatar_id = in.u16();
+      const std::uint8_t bits = in.u8();
+      const auto sex = static_cast<proto::Sex>(in.u8());
+      const float mass = in.f32();
+      const float height = in.f32();
+      e.calibrate = {};
+      if (bits & 1)
+        e.calibrate.sex = sex;
+      if (bits & 2)
+        e.calibrate.mass_kg = mass;
+      if (bits & 4)
+        e.calibrate.height_m = height;
+      break;
+    }
+    case RecordKind::kPose: {
+      e.avatar_id = in.u16();
+      e.pose.seq = in.u32();
+      e.pose.client_time_s = in.f64();
+      e.pose.valid_mask = in.u8();
+      for (auto& d : e.pose.devices) {
+        d.position_ws.x = in.f32();
+        d.position_ws.y = in.f32();
+        d.position_ws.z = in.f32();
+        d.orientation_ws.x = in.f32();
+        d.orientation_ws.y = in.f32();
+        d.orientation_ws.z = in.f32();
+        d.orientation_ws.w = in.f32();
+      }
+      break;
+    }
+    case RecordKind::kFrame:
+      e.frame_size = in.u32();
+      e.frame_hash = in.u64();
+      break;
+    default:
+      return false;
+  }
+  return in.ok();
+}
+
+ReplayResult replay_recording(const std::string& path, const std::string& frames_out) {
+  ReplayResult result;
+  RecordReader reader;
+  if (!reader.open(path, result.error))
+    return result;
+  std::FILE* out = nullptr;
+  if (!frames_out.empty()) {
+    out = std::fopen(frames_out.c_str(), "wb");
+    if (out == nullptr) {
+      result.error = "cannot write '" + frames_out + "'";
+      return result;
+    }
+  }
+  Metrics metrics;
+  HubOptions options;
+  options.tick_hz = reader.tick_hz();
+  options.solve_threads = 1;
+  options.max_room_size = 255;
+  Hub hub(options, metrics);
+
+  std::uint64_t produced_hash = 0, produced_size = 0;
+  bool produced = false;
+  hub.set_frame_observer([&](const std::string&, std::uint64_t, const SharedBytes& frame) {
+    produced = true;
+    produced_hash = fnv1a64(*frame);
+    produced_size = frame->size();
+    if (out != nullptr) {
+      const auto n = static_cast<std::uint32_t>(frame->size());
+      std::uint8_t len[4] = {static_cast<std::uint8_t>(n), static_cast<std::uint8_t>(n >> 8),
+                             static_cast<std::uint8_t>(n >> 16),
+                             static_cast<std::uint8_t>(n >> 24)};
+      std::fwrite(len, 1, 4, out);
+      std::fwrite(frame->data(), 1, frame->size(), out);
+    }
+  });
+
+  std::map<std::uint16_t, std::shared_ptr<AvatarSlot>> slots;
+  RecordEvent e;
+  while (reader.next(e)) {
+    switch (e.kind) {
+      case RecordKind::kJoin:
+        slots[e.avatar_id] = hub.join_with_id({reader.room(), e.name, e.profile}, e.avatar_id);
+        break;
+      case RecordKind::kLeave:
+        if (auto it = slots.find(e.avatar_id); it != slots.end()) {
+          hub.leave(it->second);
+          slots.erase(it);
+        }
+        break;
+      case RecordKind::kCalibrate:
+        if (auto it = slots.find(e.avatar_id); it != slots.end())
+          hub.calibrate(it->second, e.calibrate);
+        break;
+      case RecordKind::kPose:
+        if (auto it = slots.find(e.avatar_id); it != slots.end())
+          it->second->post(e.pose);
+        break;
+      case RecordKind::kFrame:
+        produced = false;
+        hub.run_tick(e.tick);
+        ++result.ticks;
+        if (produced)
+          ++result.frames;
+        if (!produced || produced_hash != e.frame_hash || produced_size != e.frame_size) {
+          if (result.mismatches == 0)
+            result.first_mismatch_tick = e.tick;
+          ++result.mismatches;
+        }
+        break;
+    }
+  }
+  if (out != nullptr)
+    std::fclose(out);
+  return result;
+}
+
+}  // namespace embody::server

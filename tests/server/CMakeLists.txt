@@ -1,0 +1,13 @@
+# Tests of embody-server. Unit tests (no network, no Beast) and end-to-end tests that start the
+# real binary on 127.0.0.1 with an ephemeral port (pytest, tests/server/e2e).
+add_executable(embody_server_tests pose_guard_test.cpp hub_test.cpp config_test.cpp)
+target_link_libraries(embody_server_tests PRIVATE embody_sim embody_net embody_test_support)
+gtest_discover_tests(embody_server_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "server.")
+
+set(EMBODY_VENV_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+if(EXISTS ${EMBODY_VENV_PYTHON} AND TARGET embody-server)
+  add_test(NAME server.e2e
+           COMMAND ${EMBODY_VENV_PYTHON} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/e2e --server $<TARGET_FILE:embody-server>)
+  set_tests_properties(server.e2e PROPERTIES TIMEOUT 300)
+endif()

@@ -1,0 +1,442 @@
+"""End-to-end tests of embody-server on 127.0.0.1: the real binary, real WebSockets."""
+import asyncio
+import json
+import os
+import pathlib
+import signal
+import socket
+import ssl
+import subprocess
+import time
+
+import pytest
+import websockets
+from websockets.asyncio.client import connect
+
+import wire
+
+
+def run(coro):
+    return asyncio.run(asyncio.wait_for(coro, timeout=30))
+
+
+async def open_ws(server, path="/v1/avatar", **kw):
+    kw.setdefault("subprotocols", [wire.SUBPROTOCOL])
+    kw.setdefault("max_size", 1 << 20)
+    return await connect(f"ws://127.0.0.1:{server.port}{path}", **kw)
+
+
+async def recv_text(ws, want_type, timeout=5.0):
+    deadline = time.monotonic() + timeout
+    while True:
+        m = await asyncio.wait_for(ws.recv(), max(0.01, deadline - time.monotonic()))
+        if isinstance(m, str):
+            msg = json.loads(m)
+            if msg["type"] == want_type:
+                return msg
+
+
+async def recv_frame(ws, timeout=5.0):
+    deadline = time.monotonic() + timeout
+    while True:
+        m = await asyncio.wait_for(ws.recv(), max(0.01, deadline - time.monotonic()))
+        if isinstance(m, bytes):
+            return wire.parse_frame(m)
+
+
+async def closed_code(ws, timeout=5.0):
+    try:
+        while True:
+            await asyncio.wait_for(ws.recv(), timeout)
+    except websockets.exceptions.ConnectionClosed as e:
+        return e.rcvd.code if e.rcvd else None
+
+
+def test_join_gets_welcome_and_frames_carry_own_last_seq(start_server):
+    s = start_server()
+
+    async def body():
+        ws = await open_ws(s)
+        assert ws.subprotocol == wire.SUBPROTOCOL
+        await ws.send(wire.join("alpha"))
+        welcome = await recv_text(ws, "welcome")
+        me = welcome["avatar_id"]
+        assert welcome["tick_rate_hz"] == 60
+        assert [a["id"] for a in welcome["avatars"]] == [me]
+        for seq in range(1, 31):
+            await ws.send(wire.standing_pose(seq, seq / 60))
+            await asyncio.sleep(1 / 60)
+        deadline = time.monotonic() + 3
+        last = None
+        while time.monotonic() < deadline:
+            _, _, avatars = await recv_frame(ws)
+            mine = dict(avatars).get(me)
+            if mine == 30:
+                last = mine
+                break
+        assert last == 30
+        await ws.close()
+
+    run(body())
+    assert s.metrics()["embody_poses_accepted_total"] >= 30
+
+
+def test_two_rooms_never_see_each_other(start_server):
+    s = start_server()
+
+    async def body():
+        a = await open_ws(s)
+        b = await open_ws(s)
+        await a.send(wire.join("room-a", "a"))
+        await b.send(wire.join("room-b", "b"))
+        wa = await recv_text(a, "welcome")
+        wb = await recv_text(b, "welcome")
+        for seq in range(1, 20):
+            await a.send(wire.standing_pose(seq, seq / 60, x=0.0))
+            await b.send(wire.standing_pose(seq, seq / 60, x=3.0))
+            await asyncio.sleep(1 / 60)
+        seen_a, seen_b = set(), set()
+        for _ in range(20):
+            seen_a |= {i for i, _ in (await recv_frame(a))[2]}
+            seen_b |= {i for i, _ in (await recv_frame(b))[2]}
+        assert seen_a == {wa["avatar_id"]}
+        assert seen_b == {wb["avatar_id"]}
+        await a.close()
+        await b.close()
+
+    run(body())
+
+
+def test_second_clients_join_and_leave_reach_the_first(start_server):
+    s = start_server()
+
+    async def body():
+        first = await open_ws(s)
+        await first.send(wire.join("lobby", "first"))
+        await recv_text(first, "welcome")
+        second = await open_ws(s)
+        await second.send(wire.join("lobby", "second"))
+        w2 = await recv_text(second, "welcome")
+        assert len(w2["avatars"]) == 2
+        joined = await recv_text(first, "avatar_joined")
+        assert joined["avatar"]["id"] == w2["avatar_id"]
+        assert joined["avatar"]["name"] == "second"
+        await second.send(json.dumps({"type": "leave"}))
+        assert await closed_code(second) == 4900
+        left = await recv_text(first, "avatar_left")
+        assert left["id"] == w2["avatar_id"]
+        await first.close()
+
+    run(body())
+
+
+def test_invalid_poses_are_rejected_counted_and_persistent_offenders_closed(start_server):
+    s = start_server("--pose-rate-hz", "1000", "--pose-burst", "1000")
+
+    async def body():
+        ws = await open_ws(s)
+        await ws.send(wire.join("bad"))
+        me = (await recv_text(ws, "welcome"))["avatar_id"]
+        await ws.send(wire.NAN_POSE)
+        await ws.send(wire.NON_UNIT_POSE)
+        await ws.send(b"\x01\x01" + b"\x00" * 10)  # truncated
+        await ws.send(wire.standing_pose(7, 0.1))
+        await ws.send(wire.standing_pose(8, 0.2, x=20.0))  # 20 m in a few ms: a jump
+        err = await recv_text(ws, "error")
+        assert err["code"] == "bad_pose"
+        # The valid pose (7) got through; the jump (8) did not.
+        deadline = time.monotonic() + 3
+        while time.monotonic() < deadline:
+            seqs = dict((await recv_frame(ws))[2])
+            if seqs.get(me) == 7:
+                break
+        else:
+            pytest.fail("valid pose never applied")
+        await asyncio.sleep(0.2)
+        assert dict((await recv_frame(ws))[2]).get(me) == 7
+        m = s.metrics()
+        assert m['embody_poses_rejected_total{reason="not_finite"}'] == 1
+        assert m['embody_poses_rejected_total{reason="non_unit_quaternion"}'] == 1
+        assert m['embody_poses_rejected_total{reason="truncated"}'] == 1
+        assert m['embody_poses_rejected_total{reason="jump"}'] == 1
+        for _ in range(130):
+            await ws.send(wire.NAN_POSE)
+        assert await closed_code(ws) == 4007
+
+    run(body())
+
+
+def test_pose_rate_limit_drops_and_counts(start_server):
+    s = start_server()
+
+    async def body():
+        ws = await open_ws(s)
+        await ws.send(wire.join("fast"))
+        await recv_text(ws, "welcome")
+        for seq in range(1, 201):  # 200 poses at once: burst 30, 120/s
+            await ws.send(wire.standing_pose(seq, seq / 1000))
+        await recv_text(ws, "error")
+        await ws.close()
+
+    run(body())
+    assert s.metrics()['embody_poses_rejected_total{reason="rate_limited"}'] >= 100
+
+
+def test_oversized_message_closes_with_1009(start_server):
+    s = start_server()
+
+    async def body():
+        ws = await open_ws(s)
+        await ws.send(wire.join("big"))
+        await recv_text(ws, "welcome")
+        await ws.send(b"\x01" * 5000)  # read_message_max is 4096
+        assert await closed_code(ws) == 1009
+
+    run(body())
+    assert s.metrics()['embody_closes_total{code="1009"}'] == 1
+
+
+def test_never_reading_client_is_disconnected_while_others_keep_frame_rate(start_server):
+    s = start_server("--demo", "20", "--demo-room", "busy", "--stall-timeout-ms", "1000",
+                     "--send-buffer-bytes", "16384")
+    # A raw client that joins and then never reads, with a tiny receive buffer.
+    raw = socket.socket()
+    raw.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    raw.connect(("127.0.0.1", s.port))
+    raw.sendall(b"GET /v1/avatar HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\n"
+                b"Connection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+                b"Sec-WebSocket-Version: 13\r\n\r\n")
+    time.sleep(0.2)
+    payload = wire.join("busy", "sleeper").encode()
+    mask = b"\x01\x02\x03\x04"
+    masked = bytes(b ^ mask[i % 4] for i, b in enumerate(payload))
+    raw.sendall(bytes([0x81, 0x80 | len(payload)]) + mask + masked)
+
+    async def healthy():
+        ws = await open_ws(s)
+        await ws.send(wire.join("busy", "healthy"))
+        await recv_text(ws, "welcome")
+        count, start = 0, time.monotonic()
+        while time.monotonic() - start < 5.0:
+            await recv_frame(ws)
+            count += 1
+        await ws.close()
+        return count / (time.monotonic() - start)
+
+    ticks_before = s.metrics()["embody_ticks_total"]
+    rate = run(healthy())
+    ticks = s.metrics()["embody_ticks_total"] - ticks_before
+    # The healthy client gets every frame the server produced (one per tick run); on a quiet
+    # machine that is 60 Hz. Ticks the machine could not run (overload) are not the client's loss.
+    print(f"healthy client: {rate:.1f} frames/s while the server ran {ticks} ticks")
+    assert rate * 5.0 >= 0.9 * (ticks - 2 * 60 * 0.5), (rate, ticks)
+    assert rate >= 30, rate
+    deadline = time.time() + 5
+    while time.time() < deadline and s.metrics().get('embody_closes_total{code="4101"}', 0) < 1:
+        time.sleep(0.1)
+    assert s.metrics().get('embody_closes_total{code="4101"}', 0) == 1
+    # The server dropped the TCP connection: draining the socket reaches its end.
+    raw.settimeout(5)
+    try:
+        while raw.recv(65536):
+            pass
+    except ConnectionResetError:
+        pass
+    raw.close()
+    rooms = json.loads(s.http("/v1/rooms")[1])
+    assert rooms["avatar_count"] == 20  # the sleeper left, the bots stayed
+
+
+def test_bad_token_is_refused_at_the_handshake(start_server, server_binary):
+    secret = "test-secret-0123456789"
+    s = start_server("--token-secret", secret)
+    good = subprocess.run([server_binary, "--token-secret", secret, "--make-token", "vip,alice,600"],
+                          capture_output=True, text=True, check=True).stdout.strip()
+    forged = good[:-2] + ("AA" if not good.endswith("AA") else "BB")
+
+    async def body():
+        with pytest.raises(websockets.exceptions.InvalidStatus) as e:
+            await open_ws(s, path=f"/v1/avatar?token={forged}")
+        assert e.value.response.status_code == 401
+        ok = await open_ws(s, path=f"/v1/avatar?token={good}")
+        await ok.send(wire.join("vip", "alice"))
+        await recv_text(ok, "welcome")
+        await ok.close()
+        # A token for another room, or none at all, is refused at join with 4001.
+        other = await open_ws(s, path=f"/v1/avatar?token={good}")
+        await other.send(wire.join("elsewhere", "alice"))
+        assert await closed_code(other) == 4001
+        none = await open_ws(s)
+        await none.send(wire.join("vip", "mallory"))
+        assert await closed_code(none) == 4001
+
+    run(body())
+    assert s.metrics()['embody_handshakes_refused_total{reason="token_bad_signature"}'] == 1
+
+
+def test_bad_origin_is_refused_at_the_handshake(start_server):
+    s = start_server("--allowed-origin", "https://viewer.example")
+
+    async def body():
+        with pytest.raises(websockets.exceptions.InvalidStatus) as e:
+            await open_ws(s, origin="https://evil.example")
+        assert e.value.response.status_code == 403
+        ok = await open_ws(s, origin="https://viewer.example")
+        await ok.close()
+
+    run(body())
+    assert s.metrics()['embody_handshakes_refused_total{reason="origin"}'] == 1
+
+
+def test_sigterm_closes_clients_with_1001_and_exits(start_server):
+    s = start_server("--demo", "2")
+
+    async def body():
+        ws = await open_ws(s)
+        await ws.send(wire.join("demo", "watcher"))
+        await recv_text(ws, "welcome")
+        t0 = time.monotonic()
+        s.proc.send_signal(signal.SIGTERM)
+        code = await closed_code(ws)
+        return code, time.monotonic() - t0
+
+    code, took = run(body())
+    assert code == 1001
+    assert took < 2.0
+    assert s.proc.wait(timeout=5) == 0
+
+
+def test_recorded_session_replays_to_identical_frames(start_server, server_binary, tmp_path):
+    s = start_server("--record", str(tmp_path), "--demo", "3", "--demo-room", "rec")
+
+    async def body():
+        ws = await open_ws(s)
+        await ws.send(wire.join("rec", "human"))
+        await recv_text(ws, "welcome")
+        for seq in range(1, 61):
+            await ws.send(wire.standing_pose(seq, seq / 60, z=-0.01 * seq))
+            await asyncio.sleep(1 / 60)
+        await ws.send(json.dumps({"type": "calibrate", "mass_kg": 80}))
+        for seq in range(61, 91):
+            await ws.send(wire.standing_pose(seq, seq / 60, z=-0.6))
+            await asyncio.sleep(1 / 60)
+        await ws.close()
+
+    run(body())
+    s.stop()
+    files = list(tmp_path.glob("rec-*.embrec"))
+    assert len(files) == 1
+    out = subprocess.run([server_binary, "--replay", str(files[0]), "--replay-frames-out",
+                          str(tmp_path / "frames.bin")], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "mismatches=0" in out.stdout
+    ticks = int(out.stdout.split("ticks=")[1].split()[0])
+    assert ticks > 100
+
+
+def test_http_endpoints(start_server, tmp_path):
+    (tmp_path / "index.html").write_text("<p>viewer</p>")
+    s = start_server("--web-root", str(tmp_path))
+    assert s.http("/healthz") == (200, "ok\n")
+    assert s.http("/readyz")[0] == 200
+    assert s.http("/")[1] == "<p>viewer</p>"
+    assert s.http("/../etc/passwd")[0] == 404
+    assert json.loads(s.http("/v1/rooms")[1])["room_count"] == 0
+    assert "embody_tick_duration_seconds_bucket" in s.http("/metrics")[1]
+
+
+def test_demo_bots_send_frames_at_the_tick_rate(start_server):
+    s = start_server("--demo", "6")
+
+    async def body():
+        ws = await open_ws(s)
+        await ws.send(wire.join("demo", "viewer"))
+        await recv_text(ws, "welcome")
+        await recv_frame(ws)
+        count, start = 0, time.monotonic()
+        ids = set()
+        while time.monotonic() - start < 3.0:
+            ids |= {i for i, _ in (await recv_frame(ws))[2]}
+            count += 1
+        await ws.close()
+        return count / (time.monotonic() - start), ids
+
+    before = s.metrics()
+    rate, ids = run(body())
+    after = s.metrics()
+    ran = after["embody_ticks_total"] - before["embody_ticks_total"]
+    skipped = after["embody_ticks_skipped_total"] - before["embody_ticks_skipped_total"]
+    print(f"demo frame rate: {rate:.2f} Hz (ticks run {ran:.0f}, skipped for overload {skipped:.0f})")
+    assert rate <= 63
+    if skipped == 0:
+        assert rate >= 57
+    else:  # an overloaded machine: the client still receives every frame the server produced
+        assert rate >= 30
+    assert len(ids) == 6  # the viewer sent no pose: only the bots are solved
+
+
+def test_tls_with_a_self_signed_certificate(start_server, tmp_path):
+    cert, key = tmp_path / "cert.pem", tmp_path / "key.pem"
+    subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "1",
+                    "-subj", "/CN=127.0.0.1", "-keyout", str(key), "-out", str(cert)],
+                   check=True, capture_output=True)
+    s = start_server("--tls-cert", str(cert), "--tls-key", str(key))
+    ctx = ssl.create_default_context(cafile=str(cert))
+    ctx.check_hostname = False
+
+    async def body():
+        ws = await connect(f"wss://127.0.0.1:{s.port}/v1/avatar", ssl=ctx,
+                           subprotocols=[wire.SUBPROTOCOL])
+        await ws.send(wire.join("secure"))
+        await recv_text(ws, "welcome")
+        await ws.send(wire.standing_pose(1, 0.0))
+        await recv_frame(ws)
+        await ws.close()
+
+    run(body())
+
+
+def test_public_listen_without_secret_is_refused(server_binary):
+    out = subprocess.run([server_binary, "--listen", "0.0.0.0", "--port", "0"],
+                         capture_output=True, text=True, timeout=10)
+    assert out.returncode == 2
+    assert "without --token-secret" in out.stderr
+
+
+def test_help_lists_every_option(server_binary):
+    out = subprocess.run([server_binary, "--help"], capture_output=True, text=True, timeout=10)
+    assert out.returncode == 0
+    for flag in ("--tick-hz", "--token-secret", "--tls-cert", "--record", "--replay", "--demo",
+                 "--allowed-origin", "--read-message-max", "--stall-timeout-ms"):
+        assert flag in out.stdout
+
+
+def test_no_join_within_the_timeout_closes_4005_and_no_pose_closes_4902(start_server):
+    s = start_server("--join-timeout-s", "1", "--idle-timeout-s", "1")
+
+    async def body():
+        silent = await open_ws(s)
+        t0 = time.monotonic()
+        assert await closed_code(silent) == 4005
+        assert time.monotonic() - t0 < 3.5
+        idle = await open_ws(s)
+        await idle.send(wire.join("quiet"))
+        await recv_text(idle, "welcome")
+        assert await closed_code(idle) == 4902
+
+    run(body())
+
+
+def test_undecodable_control_messages_get_errors_then_close_4000(start_server):
+    s = start_server()
+
+    async def body():
+        ws = await open_ws(s)
+        await ws.send("not json")
+        err = await recv_text(ws, "error")
+        assert err["code"] == "bad_message"
+        for _ in range(25):
+            await ws.send('{"type":"no_such_type"}')
+        assert await closed_code(ws) == 4000
+
+    run(body())

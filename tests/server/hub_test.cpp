@@ -1,0 +1,158 @@
+// The simulation without a network: ticks driven by hand, sinks recording what they receive.
+#include "sim/hub.h"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "embody/proto/binary.h"
+#include "embody/proto/text.h"
+#include "sim/recording.h"
+
+namespace embody::server {
+namespace {
+
+struct RecordingSink : MemberSink {
+  std::vector<SharedBytes> frames;
+  std::vector<std::string> controls;
+  void send_frame(const SharedBytes& f) override { frames.push_back(f); }
+  void send_control(const SharedText& t) override { controls.push_back(*t); }
+};
+
+proto::PoseMessage standing(std::uint32_t seq, float x) {
+  proto::PoseMessage p;
+  p.seq = seq;
+  p.client_time_s = seq / 60.0;
+  p.valid_mask = 0b111;
+  p.devices[0].position_ws = {x, 1.65f, -0.002f * static_cast<float>(seq)};
+  p.devices[1].position_ws = {x - 0.25f, 1.0f, -0.15f};
+  p.devices[2].position_ws = {x + 0.25f, 1.0f, -0.15f};
+  return p;
+}
+
+TEST(Hub, WelcomeThenFramesCarryingTheLastSequenceApplied) {
+  Metrics metrics;
+  HubOptions options;
+  options.solve_threads = 1;
+  Hub hub(options, metrics);
+  auto sink = std::make_shared<RecordingSink>();
+  std::shared_ptr<AvatarSlot> slot;
+  ASSERT_EQ(hub.join({"r", "me", {}}, sink, slot), JoinError::kNone);
+  hub.run_tick(0);
+  ASSERT_EQ(sink->controls.size(), 1u);
+  proto::ServerMessage msg;
+  ASSERT_EQ(proto::decode_server_text(sink->controls[0], msg), proto::DecodeError::kNone);
+  ASSERT_TRUE(std::holds_alternative<proto::WelcomeMessage>(msg));
+  EXPECT_EQ(std::get<proto::WelcomeMessage>(msg).avatar_id, slot->avatar_id());
+  slot->post(standing(41, 0.f));
+  hub.run_tick(1);
+  slot->post(standing(42, 0.f));
+  hub.run_tick(2);
+  proto::Frame frame;
+  ASSERT_EQ(proto::decode_frame(*sink->frames.back(), frame), proto::DecodeError::kNone);
+  EXPECT_EQ(frame.header.tick, 2u);
+  ASSERT_EQ(frame.avatars.size(), 1u);
+  EXPECT_EQ(frame.avatars[0].last_seq, 42u);
+}
+
+TEST(Hub, EveryMemberOfARoomGetsTheSameFrameBuffer) {
+  Metrics metrics;
+  HubOptions options;
+  options.solve_threads = 1;
+  Hub hub(options, metrics);
+  auto a = std::make_shared<RecordingSink>();
+  auto b = std::make_shared<RecordingSink>();
+  std::shared_ptr<AvatarSlot> sa, sb;
+  hub.join({"r", "a", {}}, a, sa);
+  hub.join({"r", "b", {}}, b, sb);
+  sa->post(standing(1, 0.f));
+  sb->post(standing(1, 1.f));
+  hub.run_tick(0);
+  ASSERT_EQ(a->frames.size(), 1u);
+  ASSERT_EQ(b->frames.size(), 1u);
+  EXPECT_EQ(a->frames[0].get(), b->frames[0].get());  // one encode, one buffer
+}
+
+TEST(Hub, RoomSizeIsACapacity) {
+  Metrics metrics;
+  HubOptions options;
+  options.max_room_size = 2;
+  options.solve_threads = 1;
+  Hub hub(options, metrics);
+  std::shared_ptr<AvatarSlot> s1, s2, s3;
+  EXPECT_EQ(hub.join({"r", "1", {}}, {}, s1), JoinError::kNone);
+  EXPECT_EQ(hub.join({"r", "2", {}}, {}, s2), JoinError::kNone);
+  EXPECT_EQ(hub.join({"r", "3", {}}, {}, s3), JoinError::kRoomFull);
+  hub.leave(s1);
+  EXPECT_EQ(hub.join({"r", "3", {}}, {}, s3), JoinError::kNone);
+  EXPECT_NE(s3->avatar_id(), s1->avatar_id());  // ids are not reused at once
+}
+
+TEST(Hub, ParallelSolveGivesTheSameFramesAsOneThread) {
+  auto run = [](int threads) {
+    Metrics metrics;
+    HubOptions options;
+    options.solve_threads = threads;
+    options.parallel_min_avatars = 1;
+    Hub hub(options, metrics);
+    std::vector<std::shared_ptr<AvatarSlot>> slots(12);
+    std::vector<std::uint64_t> hashes;
+    hub.set_frame_observer([&](const std::string&, std::uint64_t, const SharedBytes& f) {
+      hashes.push_back(fnv1a64(*f));
+    });
+    for (int i = 0; i < 12; ++i)
+      hub.join({"room" + std::to_string(i % 4), "x", {}}, {}, slots[i]);
+    for (std::uint32_t t = 0; t < 120; ++t) {
+      for (int i = 0; i < 12; ++i)
+        slots[i]->post(standing(t + 1, static_cast<float>(i)));
+      hub.run_tick(t);
+    }
+    return hashes;
+  };
+  EXPECT_EQ(run(1), run(2));
+}
+
+TEST(Recording, ARecordedRoomReplaysToBitIdenticalFrames) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("embody-recording-test-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  {
+    Metrics metrics;
+    HubOptions options;
+    options.solve_threads = 1;
+    options.record_dir = dir.string();
+    Hub hub(options, metrics);
+    std::shared_ptr<AvatarSlot> a, b;
+    hub.join({"rec", "a", {}}, {}, a);
+    for (std::uint32_t t = 0; t < 200; ++t) {
+      if (t == 50)
+        hub.join({"rec", "b", {}}, {}, b);
+      if (t == 100)
+        hub.calibrate(a, proto::CalibrateMessage{std::nullopt, 90.f, std::nullopt});
+      if (t == 150)
+        hub.leave(b);
+      if (t % 2 == 0)
+        a->post(standing(t + 1, 0.f));
+      if (b && t > 50 && t < 150)
+        b->post(standing(t + 1, 1.f));
+      hub.run_tick(t);
+    }
+    hub.stop();
+  }
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    files.push_back(e.path());
+  ASSERT_EQ(files.size(), 1u);
+  const ReplayResult r = replay_recording(files[0].string(), "");
+  EXPECT_TRUE(r.error.empty()) << r.error;
+  EXPECT_EQ(r.ticks, 200u);
+  EXPECT_EQ(r.frames, 200u);
+  EXPECT_EQ(r.mismatches, 0u);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace embody::server
