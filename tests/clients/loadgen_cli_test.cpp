@@ -1,0 +1,83 @@
+// embody-loadgen end to end: a short run with every fault mode against a real server.
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "server_process.h"
+
+namespace {
+
+std::string run(const std::string& command, int& status) {
+  std::string out;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) {
+    status = -1;
+    return out;
+  }
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr)
+    out += buffer.data();
+  status = ::pclose(pipe);
+  return out;
+}
+
+const std::string kLoadgen = EMBODY_LOADGEN_BINARY;
+
+TEST(LoadgenCli, HelpDocumentsLoadFaultsAndVerdicts) {
+  int status = 0;
+  const std::string out = run(kLoadgen + " --help", status);
+  EXPECT_EQ(status, 0);
+  for (const char* flag : {"--users", "--room-size", "--rate", "--ramp", "--duration",
+                           "--max-connections", "--allow-remote", "--stalled", "--churn",
+                           "--invalid", "--json", "--server-pid", "--fail-p99-ms"}) {
+    EXPECT_NE(out.find(flag), std::string::npos) << flag;
+  }
+}
+
+TEST(LoadgenCli, RefusesRemoteHostsAndTooManyConnections) {
+  int status = 0;
+  std::string out = run(kLoadgen + " --url ws://10.1.2.3:8080/v1/avatar 2>&1", status);
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_NE(out.find("--allow-remote"), std::string::npos) << out;
+  out = run(kLoadgen + " --users 11 --max-connections 10 2>&1", status);
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_NE(out.find("--max-connections"), std::string::npos) << out;
+}
+
+TEST(LoadgenCli, ShortRunWithEveryFaultModeReportsHealthyUsersApart) {
+  embody::test::ServerProcess server;
+  ASSERT_TRUE(server.started());
+  const std::string json =
+      (std::filesystem::temp_directory_path() / "embody-loadgen-test.json").string();
+  int status = 0;
+  const std::string out =
+      run(kLoadgen + " --url " + server.url() +
+              " --users 20 --room-size 10 --ramp 0.5 --warmup 0.5 --duration 2.5 --stalled 0.1"
+              " --churn 0.1 --churn-period 0.5 --invalid 0.1 --progress 0 --json " +
+              json + " 2>&1",
+          status);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << out;
+  std::ifstream in(json);
+  const nlohmann::json doc = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_FALSE(doc.is_discarded()) << out;
+  const auto& groups = doc["groups"];
+  EXPECT_EQ(groups["healthy"]["users"], 14);
+  EXPECT_EQ(groups["healthy"]["joined"], 14);
+  EXPECT_GT(groups["healthy"]["latency_ms"]["samples"].get<int>(), 100);
+  EXPECT_GT(groups["healthy"]["frames_per_s_mean"].get<double>(), 30.0);
+  EXPECT_EQ(groups["stalled"]["users"], 2);
+  EXPECT_GT(groups["churn"]["churn_cycles"].get<int>(), 0);
+  EXPECT_GT(groups["invalid"]["invalid_poses_sent"].get<int>(), 0);
+  EXPECT_EQ(doc["tick_rate_hz"], 60);
+  EXPECT_GT(doc["metrics"]["ticks"].get<double>(), 0.0);
+  EXPECT_GT(doc["metrics"]["poses_rejected"].get<double>(), 0.0);  // the invalid senders'
+  EXPECT_EQ(doc["users"].size(), 20u);
+  std::filesystem::remove(json);
+}
+
+}  // namespace
