@@ -7,6 +7,7 @@
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
+#include <glm/gtx/quaternion.hpp>
 #include <glm/mat3x3.hpp>
 
 #include "embody/core/two_bone_ik.h"
@@ -534,7 +535,9 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     lean *= 0.7f * trunk_m / lean_m;
   }
   glm::vec3 hips_target =
-      neck_ws + lean - kUp * std::sqrt(std::max(trunk_m * trunk_m - glm::dot(lean, lean), 0.f));
+      neck_ws + lean -
+      kUp *
+          (std::sqrt(std::max(trunk_m * trunk_m - glm::dot(lean, lean), 0.f)) + p.knee_bend_drop_m);
   if (p.leg_reach_drop_max_m > 0.f) {
     // [embody] Drop the pelvis (up to the limit) so that both legs reach their feet.
     hips_target.y -= std::min(leg_reach_drop_m(hips_target, body_rot), p.leg_reach_drop_max_m);
@@ -619,8 +622,24 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     const glm::quat foot_rot = heading_rotation(foot.heading_ws);
     const glm::vec3 hip_ws = hips_ws_ + body_rot * rest_offsets_ls_[upper_leg];
     const float ankle_height = -(rest_offsets_ls_[upper_leg + 3].y);  // toes sit 0.3 of it up
-    const glm::vec3 ankle_target =
+    glm::vec3 ankle_target =
         foot.position_ws + kUp * (ankle_height / 0.7f);  // ankle joint height above the sole
+    glm::vec3 toe_planted{0.f};
+    bool heel_up = false;
+    if (p.heel_off_max_m > 0.f && foot.state == FootState::planted) {
+      toe_planted = ankle_target + foot_rot * rest_offsets_ls_[upper_leg + 3];
+      // [embody] Heel-off: lift the heel about the planted toes rather than drag the foot.
+      const float reach = 0.999f * (thigh_m_ + shank_m_);
+      const glm::vec3 d = flat(hip_ws - ankle_target);
+      const float h2 = glm::dot(d, d);
+      if (h2 < reach * reach) {
+        const float lowest = hip_ws.y - std::sqrt(reach * reach - h2);
+        if (lowest > ankle_target.y) {
+          ankle_target.y += std::min(lowest - ankle_target.y, p.heel_off_max_m);
+          heel_up = true;
+        }
+      }
+    }
     const glm::vec3 pole =
         foot_rot * glm::vec3(0.f, 0.f, 1.f) + body_rot * glm::vec3(0.f, 0.f, 1.f);
     const TwoBoneIkResult ik =
@@ -634,7 +653,18 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     w[upper_leg] = {hip_ws, rotation_from_axes(RestFrame::leg, thigh_dir, bend)};
     w[upper_leg + 1] = {ik.mid_ws, rotation_from_axes(RestFrame::leg, shank_dir, bend)};
     w[upper_leg + 2] = {ik.end_ws, foot_rot};
-    w[upper_leg + 3] = {ik.end_ws + foot_rot * rest_offsets_ls_[upper_leg + 3], foot_rot};
+    if (heel_up) {
+      // The foot pitches about the toes: its rotation takes the rest ankle->toe to the new one.
+      const glm::vec3 rest_toe = foot_rot * rest_offsets_ls_[upper_leg + 3];
+      const glm::vec3 now_toe = toe_planted - ik.end_ws;
+      const glm::quat pitch =
+          glm::rotation(safe_normalize(rest_toe, -kUp), safe_normalize(now_toe, rest_toe));
+      const glm::quat pitched = glm::normalize(pitch * foot_rot);
+      w[upper_leg + 2].rotation = pitched;
+      w[upper_leg + 3] = {toe_planted, pitched};
+    } else {
+      w[upper_leg + 3] = {ik.end_ws + foot_rot * rest_offsets_ls_[upper_leg + 3], foot_rot};
+    }
   }
 
   // --- Balance (§2.1-2.3, Algorithms 1-3). -------------------------------------------------------

@@ -6,31 +6,35 @@ namespace embody::core {
 
 SolverParams SolverParams::embody() {
   SolverParams p = seed();
-  // Fitted against data/mocap with embody-eval (docs/solver.md, "Embody improvements").
+  // Fitted against data/mocap with embody-eval (docs/solver.md, "Embody improvements"; the second
+  // tuning round searched the gait, turn, stance and posture values jointly, scored at
+  // 30, 60 and 90 Hz so that they do not hang on one tick rate).
   p.max_step_height_m = 0.12f;      // apex 6 cm: the seed's 0.5 * |step| is a high knee lift
   p.hmd_speed_filter_tau_s = 0.1f;  // §3.3: low-pass instead of raw frame differences
   p.hmd_speed_horizontal = true;    // nodding is not walking
-  p.crouch_pelvis_share = 0.4f;
+  p.crouch_pelvis_share = 0.618f;
   p.crouch_dead_zone_m = 0.05f;
-  p.hunch_from_hands_gain = 1.5f;
-  p.max_stance_width_m = 0.45f;      // §3.4.1: "doing a split"
-  p.turn_in_place_rad = 0.7853982f;  // 45°, as RenIK's turn threshold
+  p.hunch_from_hands_gain = 1.128f;
+  p.max_stance_width_m = 0.45f;  // §3.4.1: "doing a split"
+  p.turn_in_place_rad = 0.735f;  // 42°
   p.foot_yaw_follows_body = true;
-  p.turn_heading_tau_s = 0.8f;
-  p.step_cooldown_s = 0.08f;
-  p.max_step_length_m = 0.5f;
+  p.turn_heading_tau_s = 2.045f;
+  p.step_cooldown_s = 0.079f;
+  p.max_step_length_m = 0.614f;
   p.joint_centre_proportions = true;
-  p.gait_step_duration_s = 0.45f;
-  p.gait_trigger_m = 0.32f;
-  p.gait_predict_s = 0.1f;
-  p.gait_lead_s = 0.27f;
-  p.hips_yaw_feet_weight = 0.3f;
+  p.gait_step_duration_s = 0.289f;
+  p.gait_trigger_m = 0.324f;
+  p.gait_predict_s = 0.006f;
+  p.gait_lead_s = 0.268f;
+  p.hips_yaw_feet_weight = 0.064f;
   p.step_easing = true;
-  p.stance_width_m = 0.28f;  // VRIK's footDistance is 0.3 m
+  p.stance_width_m = 0.249f;  // VRIK's footDistance is 0.3 m
   p.gait_bob_min_m = 0.004f;
-  p.gait_bob_trigger_factor = 3.f;
-  p.gait_bob_step_share = 0.5f;
-  p.gait_bob_delay_s = 0.15f;
+  p.gait_bob_trigger_factor = 3.349f;
+  p.gait_bob_step_share = 0.757f;
+  p.gait_bob_delay_s = 0.154f;
+  // heel_off_max_m and knee_bend_drop_m stay 0: measured, they cost more lower-body error than
+  // they saved (docs/solver.md).
   return p;
 }
 
@@ -80,6 +84,8 @@ ParamsError validate(const SolverParams& p) {
                           p.hinge_fade_speed_mps,
                           p.crouch_pelvis_share,
                           p.leg_reach_drop_max_m,
+                          p.heel_off_max_m,
+                          p.knee_bend_drop_m,
                           p.gait_step_duration_s,
                           p.gait_trigger_m,
                           p.gait_predict_s,

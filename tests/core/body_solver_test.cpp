@@ -324,13 +324,45 @@ TEST(EmbodyPosture, CrouchLowersThePelvisAndBendsItBehindTheHead) {
   const glm::vec3 pelvis = out.world[0].position;
   const glm::vec3 head = out.world[index_of(Joint::head)].position;
   // The pelvis takes the dead zone and crouch_pelvis_share of the rest of the 0.4 m drop
-  // (0.05 + 0.4 * 0.35 = 0.19 m; a little more where the trunk's lean is capped at 0.7 of its
+  // (0.05 + 0.618 * 0.35 = 0.27 m; a little more where the trunk's lean is capped at 0.7 of its
   // length), far less than the head ...
   EXPECT_GT(standing_pelvis.y - pelvis.y, 0.15f);
   EXPECT_LT(standing_pelvis.y - pelvis.y, 0.3f);
   // ... and the trunk flexes for the rest: the pelvis sits behind (+Z) the head.
   EXPECT_GT(pelvis.z - head.z, 0.25f);
   EXPECT_EQ(out.event_count, 0);
+}
+
+TEST(EmbodySwitches, HeelOffLiftsTheHeelAboutThePlantedToesInsteadOfDraggingTheFoot) {
+  SolverParams params = SolverParams::embody();
+  params.heel_off_max_m = 0.05f;
+  BodySolver solver = calibrated_solver(params);
+  SolveOutput out;
+  for (int tick = 0; tick < 30; ++tick) {
+    ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
+  }
+  const int toes[2] = {index_of(Joint::left_toes), index_of(Joint::right_toes)};
+  const int ankles[2] = {index_of(Joint::left_foot), index_of(Joint::right_foot)};
+  glm::vec3 toe0[2], ankle0[2];
+  for (int f = 0; f < 2; ++f) {
+    toe0[f] = out.world[toes[f]].position;
+    ankle0[f] = out.world[ankles[f]].position;
+  }
+  // On tiptoe: the eyes 4 cm up, beyond the straight legs' reach.
+  for (int tick = 0; tick < 60; ++tick) {
+    ASSERT_EQ(solver.step(kDt, standing_input(0.f, 0.f, 0.f, test::kEyeHeightM + 0.04f), out),
+              InputError::ok);
+  }
+  EXPECT_EQ(out.ik_unreachable_mask & (kIkLeftLeg | kIkRightLeg), 0);
+  for (int f = 0; f < 2; ++f) {
+    ASSERT_EQ(out.feet[f].state, FootState::planted);
+    EXPECT_LT(glm::length(out.world[toes[f]].position - toe0[f]), 1e-4f);  // toes stay put
+    const glm::vec3 lift = out.world[ankles[f]].position - ankle0[f];
+    EXPECT_GT(lift.y, 0.02f);  // the heel comes up
+    EXPECT_LE(lift.y, 0.05f + 1e-4f);
+    EXPECT_LT(std::hypot(lift.x, lift.z), 0.02f);  // and is not dragged along
+  }
+  EXPECT_TRUE(test::all_finite(out));
 }
 
 TEST(EmbodyPosture, HandsHangingBehindTheEyesMoveThePelvisBack) {

@@ -162,6 +162,13 @@ struct SolverParams {
   // Ease each step in and out (smoothstep on the Bézier parameter): no jerk at lift-off and
   // landing.
   bool step_easing = false;
+  // [embody] Heel-off: a planted foot whose ankle the straight leg cannot reach lifts its heel
+  // (up to this much, metres) about the planted toes instead of being dragged by the IK; the
+  // toes stay where they are. 0 = off.
+  float heel_off_max_m = 0.f;
+  // [embody] The pelvis sits this much below the trunk's rest length under the neck, so the
+  // standing knees keep a slight bend. 0 = off.
+  float knee_bend_drop_m = 0.f;
 
   // The paper's values (FIELD.md §1 readings).
   static SolverParams seed() { return SolverParams{}; }
