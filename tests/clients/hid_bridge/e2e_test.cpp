@@ -8,7 +8,7 @@
 // (docs/protocol.md); positions come from composing them with the skeleton's rest offsets (the
 // welcome / avatar_updated message): p_child = p_parent + R_parent * rest_child, R_child = R_parent
 // * r_child. The solver (core/body_solver) puts:
-//   - the eyes on the HMD: head joint = p_hmd - R_head * (0, (0.936 - 0.870) * H, 0.055 * H), with
+//   - the eyes on the HMD: head joint = p_hmd - R_head * (0, (0.936 - 0.910) * H, 0.055 * H), with
 //     R_head = q_hmd * (180 degrees about +Y) (docs/conventions.md, "The 180° yaw") and H the
 //     stature, here 1.75 m (HMD at 0.936 * 1.75 = 1.638 m, the same height given with --height);
 //   - the wrists at the controllers' grip points: wrist = p_c + q_c * (0, 0, 0.07)
@@ -43,6 +43,13 @@ using namespace std::chrono_literals;
 using test::to_glm;
 
 constexpr float kStatureM = 1.75f;
+// Where the solver puts the eyes relative to the head joint, as fractions of stature. The server
+// runs the embody preset, whose joint-centre proportions put the head joint at the skull base
+// (core/include/embody/core/skeleton.h: eye_height 0.936, head joint 0.910, eye_forward 0.055).
+// The bridge cannot include core (clients -> proto only), so the numbers are repeated here.
+constexpr float kEyeHeightRatio = 0.936f;
+constexpr float kHeadJointRatio = 0.910f;
+constexpr float kEyeForwardRatio = 0.055f;
 constexpr float kQuantRad = 0.4f * 3.14159265f / 180.f;  // per local rotation
 constexpr float kRootQuantM = 0.001f;
 const glm::quat kYawPi{0.f, 0.f, 1.f, 0.f};  // (w, x, y, z)
@@ -219,9 +226,9 @@ void expect_body_matches_reports(const proto::AvatarState& state, const proto::S
   constexpr std::size_t kHead = 5, kLeftHand = 9, kRightHand = 13;
 
   const glm::quat head_rot = test::kHmdOrientation * kYawPi;
-  const glm::vec3 head =
-      test::kHmdPosition -
-      head_rot * glm::vec3(0.f, (0.936f - 0.870f) * kStatureM, 0.055f * kStatureM);
+  const glm::vec3 head = test::kHmdPosition -
+                         head_rot * glm::vec3(0.f, (kEyeHeightRatio - kHeadJointRatio) * kStatureM,
+                                              kEyeForwardRatio * kStatureM);
   const float head_err = glm::length(w[kHead].position - head);
   EXPECT_LE(head_err, position_bound(kHead, skeleton)) << "head position error (m)";
   EXPECT_LE(angle_between(w[kHead].rotation, head_rot), rotation_bound(kHead));
