@@ -44,7 +44,8 @@ int make_token(const Config& config) {
 }
 
 int replay(const Config& config) {
-  const ReplayResult r = replay_recording(config.replay_file, config.replay_frames_out);
+  const ReplayResult r =
+      replay_recording(config.replay_file, config.replay_frames_out, config.frame_debug);
   if (!r.error.empty()) {
     Log(LogLevel::kError, "replay_failed").kv("error", r.error);
     return 2;
@@ -95,6 +96,7 @@ int main(int argc, char** argv) {
   options.max_rooms = config.max_rooms;
   options.max_room_size = config.max_room_size;
   options.record_dir = config.record_dir;
+  options.frame_debug = config.frame_debug;
   Hub hub(options, metrics);
   DemoBots bots(hub, metrics);
   if (config.demo_bots > 0) {

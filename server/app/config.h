@@ -25,6 +25,7 @@ struct Config {
   bool allow_insecure_public = false;  ///< allow a non-loopback listen address without a secret
   std::vector<std::string> allowed_origins;  ///< exact Origin values; empty = loopback origins only
   bool conformance = false;                  ///< test profile: echo WebSocket at /conformance/echo
+  bool frame_debug = false;  ///< frames carry each avatar's COM and COP (debug overlay)
 
   // Simulation
   int tick_hz = 60;       ///< 30..120

@@ -603,6 +603,8 @@ void Hub::solve_room(Room& room, std::uint64_t tick) {
     }
     if (moving)
       s.step_progress = std::array<float, 2>{a.out.feet[0].progress, a.out.feet[1].progress};
+    if (options_.frame_debug)
+      s.debug = proto::BalanceDebug{to_proto(a.out.com_ws), to_proto(a.out.cop_ws)};
     if (encodable(s))
       room.states.push_back(s);
   }

@@ -77,6 +77,9 @@ struct HubOptions {
   int max_room_size = 32;
   std::string record_dir;         ///< non-empty: each room's input stream is recorded there
   int parallel_min_avatars = 32;  ///< below this the tick thread solves alone
+  /// Put each avatar's centre of mass and centre of pressure in frames (+14 bytes per avatar;
+  /// docs/protocol.md) for the viewers' debug overlay.
+  bool frame_debug = false;
 };
 
 enum class JoinError : std::uint8_t { kNone = 0, kRoomFull, kTooManyRooms };

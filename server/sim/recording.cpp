@@ -281,7 +281,8 @@ bool RecordReader::next(RecordEvent& e) {
   return in.ok();
 }
 
-ReplayResult replay_recording(const std::string& path, const std::string& frames_out) {
+ReplayResult replay_recording(const std::string& path, const std::string& frames_out,
+                              bool frame_debug) {
   ReplayResult result;
   RecordReader reader;
   if (!reader.open(path, result.error))
@@ -299,6 +300,7 @@ ReplayResult replay_recording(const std::string& path, const std::string& frames
   options.tick_hz = reader.tick_hz();
   options.solve_threads = 1;
   options.max_room_size = 255;
+  options.frame_debug = frame_debug;
   Hub hub(options, metrics);
 
   std::uint64_t produced_hash = 0, produced_size = 0;

@@ -91,6 +91,8 @@ struct ReplayResult {
 
 /// Plays a recording through a fresh Hub (same tick code, no network, no clock), compares every
 /// frame's hash with the recorded one, and optionally writes the frames (u32 size + bytes each).
-ReplayResult replay_recording(const std::string& path, const std::string& frames_out);
+/// `frame_debug` must match the recording server's --frame-debug for the frames to match.
+ReplayResult replay_recording(const std::string& path, const std::string& frames_out,
+                              bool frame_debug = false);
 
 }  // namespace embody::server

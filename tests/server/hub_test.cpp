@@ -57,6 +57,36 @@ TEST(Hub, WelcomeThenFramesCarryingTheLastSequenceApplied) {
   EXPECT_EQ(frame.avatars[0].last_seq, 42u);
 }
 
+TEST(Hub, FrameDebugPutsTheCentresOfMassAndPressureInFrames) {
+  for (const bool debug : {false, true}) {
+    Metrics metrics;
+    HubOptions options;
+    options.solve_threads = 1;
+    options.frame_debug = debug;
+    Hub hub(options, metrics);
+    auto sink = std::make_shared<RecordingSink>();
+    std::shared_ptr<AvatarSlot> slot;
+    ASSERT_EQ(hub.join({"r", "me", {}}, sink, slot), JoinError::kNone);
+    for (std::uint32_t seq = 1; seq <= 30; ++seq) {
+      slot->post(standing(seq, 0.5f));
+      hub.run_tick(seq);
+    }
+    proto::Frame frame;
+    ASSERT_EQ(proto::decode_frame(*sink->frames.back(), frame), proto::DecodeError::kNone);
+    ASSERT_EQ(frame.avatars.size(), 1u);
+    const auto& state = frame.avatars[0];
+    ASSERT_EQ(state.debug.has_value(), debug);
+    if (!debug)
+      continue;
+    // Standing still with the HMD at x = 0.5: the COM is above the feet, the COP on the floor.
+    EXPECT_NEAR(state.debug->com_ws.x, 0.5f, 0.1f);
+    EXPECT_GT(state.debug->com_ws.y, 0.7f);
+    EXPECT_LT(state.debug->com_ws.y, 1.2f);
+    EXPECT_NEAR(state.debug->cop_ws.x, 0.5f, 0.1f);
+    EXPECT_NEAR(state.debug->cop_ws.y, 0.f, 0.01f);
+  }
+}
+
 TEST(Hub, EveryMemberOfARoomGetsTheSameFrameBuffer) {
   Metrics metrics;
   HubOptions options;
