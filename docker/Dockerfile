@@ -2,9 +2,11 @@
 # `ci` preset through the Makefile), and a slim runtime stage with the server, the web viewer and
 # the replay tool. Build from the repository root:
 #   docker build -f docker/Dockerfile -t embody .
-FROM debian:12 AS build
+# node:20-bookworm is Debian 12 with Node.js 20 (Vite needs Node >= 20.19; Debian 12's own nodejs
+# is 18), the same Node major the project's machines use (scripts/versions.env).
+FROM node:20-bookworm AS build
 ENV DEBIAN_FRONTEND=noninteractive
-RUN apt-get update && apt-get install -y --no-install-recommends make ca-certificates nodejs npm \
+RUN apt-get update && apt-get install -y --no-install-recommends make ca-certificates \
     && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
