@@ -93,6 +93,10 @@ try {
   s = await state(viewer);
   check(new RegExp(`\\b${bots} bodies\\b`).test(s.hud) && new RegExp(`\\b${bots + 1} in room\\b`).test(s.hud),
     'HUD counts the bots (and the spectator as a user)', JSON.stringify(s.hud.split('\n')[2] ?? ''));
+  // The frame-rate meter needs a full measurement window after joining: wait for it (up to 5 s)
+  // rather than read it the moment the first bodies appear.
+  await waitFor(viewer, () => window.__embody.state().stats.framesPerS >= 20, null, 5000);
+  s = await state(viewer);
   check(s.stats.framesPerS >= 20, 'frames arrive at a steady rate', `${s.stats.framesPerS} frames/s`);
 
   const bodies = await viewer.evaluate(() => window.__embody.bodies());
