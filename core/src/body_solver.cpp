@@ -190,9 +190,10 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
   stature_m_ = stature;
   ground_y_m_ = ground;
   standing_eye_height_m_ = eye_height_ws - ground;
-  const HumanoidProportions proportions = params.joint_centre_proportions
-                                              ? joint_centre_proportions(profile.sex)
-                                              : default_proportions(profile.sex);
+  HumanoidProportions proportions = params.joint_centre_proportions
+                                        ? joint_centre_proportions(profile.sex)
+                                        : default_proportions(profile.sex);
+  proportions.leg_slack = params.leg_slack_ratio;
   humanoid_rest_offsets(profile.sex, stature, proportions, rest_offsets_ls_);
   // The eyes (HMD) relative to the head joint, in the head's frame (avatar: +Z forward).
   eye_offset_ms_ = glm::vec3(0.f, (params.eye_height_ratio - proportions.chin_height) * stature,
@@ -411,13 +412,57 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     hmd_speed_mps_ = raw_speed;
   }
 
-  if (params_.gait_bob_min_m > 0.f) {
+  if (params_.gait_bob_min_m > 0.f || params_.gait_phase_lock) {
     // [embody] Head bob: a minimum of the HMD height after a real fall is a gait event.
     const float y = hmd.position_ws.y;
     const float vy = first_step_ ? 0.f : (y - bob_prev_y_) / dt_s;
     bob_prev_y_ = y;
     const float previous = bob_velocity_;
     bob_velocity_ += (vy - bob_velocity_) * (dt_s / (0.05f + dt_s));
+    if (params_.gait_phase_lock) {
+      // [embody] Phase lock: a peak-and-trough detector with hysteresis on the HMD height. A
+      // peak counts once the height has fallen gait_bob_hysteresis_m below it, so wiggles
+      // smaller than that are ignored and the peak's own time is known exactly (its age).
+      lock_since_max_s_ += dt_s;
+      lock_next_lift_s_ -= dt_s;
+      // The walking line: the HMD's path low-passed; the head sways off it towards the foot
+      // that is planted.
+      const glm::vec3 horizontal = flat(hmd.position_ws);
+      lock_sway_centre_ws_ =
+          first_step_ ? horizontal
+                      : lock_sway_centre_ws_ + (horizontal - lock_sway_centre_ws_) *
+                                                   (dt_s / (params_.gait_sway_tau_s + dt_s));
+      lock_extreme_age_s_ += dt_s;
+      lock_max_interval_s_ = 0.f;
+      const float hysteresis = params_.gait_bob_hysteresis_m;
+      if (lock_seeking_max_) {
+        if (y >= lock_extreme_y_) {
+          lock_extreme_y_ = y;
+          lock_extreme_age_s_ = 0.f;
+        } else if (lock_extreme_y_ - y >= hysteresis) {
+          // A second bump within a step (a nod at heel strike) is not a peak of its own.
+          if (glm::length(hmd_velocity_ws_) >= params_.gait_lock_min_speed_mps &&
+              lock_since_max_s_ - lock_extreme_age_s_ > 0.7f * lock_period_s_) {
+            lock_max_interval_s_ = lock_since_max_s_ - lock_extreme_age_s_;
+            lock_since_max_s_ = lock_extreme_age_s_;
+            // At the peak one leg is upright under the body: the head leans out over it.
+            // Left of the direction of travel (the low-pass lags along it, not across it).
+            const glm::vec3 left_ws{hmd_velocity_ws_.z, 0.f, -hmd_velocity_ws_.x};
+            lock_sway_left_ = glm::dot(horizontal - lock_sway_centre_ws_, left_ws) > 0.f;
+          }
+          lock_seeking_max_ = false;
+          lock_extreme_y_ = y;
+          lock_extreme_age_s_ = 0.f;
+        }
+      } else if (y <= lock_extreme_y_) {
+        lock_extreme_y_ = y;
+        lock_extreme_age_s_ = 0.f;
+      } else if (y - lock_extreme_y_ >= hysteresis) {
+        lock_seeking_max_ = true;
+        lock_extreme_y_ = y;
+        lock_extreme_age_s_ = 0.f;
+      }
+    }
     bob_since_min_s_ += dt_s;
     bob_peak_y_ = std::max(bob_peak_y_, y);
     if (bob_pending_s_ >= 0.f) {
@@ -751,8 +796,113 @@ void BodySolver::compute_com(SolveOutput& out) const {
   out.com_ws = sum / total_mass_kg_;
 }
 
+glm::vec3 BodySolver::gait_landing_target(int foot, float landing_in_s) const {
+  // Beside where the pelvis will be when the foot lands, plus the lead: the foot stays planted
+  // while the body passes over it, so it lands ahead by half the distance covered meanwhile.
+  const glm::vec3 root{hips_ws_.x, ground_y_m_, hips_ws_.z};
+  const glm::vec3 left_ws{body_heading_ws_.z, 0.f, -body_heading_ws_.x};
+  const glm::vec3 velocity = flat(hmd_velocity_ws_);
+  const glm::vec3 landing_root = root + velocity * landing_in_s;
+  glm::vec3 target = landing_root +
+                     left_ws * (foot == 0 ? stance_half_width_m_ : -stance_half_width_m_) +
+                     velocity * (params_.gait_stance_lead_share * lock_period_s_);
+  if (params_.max_step_length_m > 0.f) {
+    const glm::vec3 d = target - landing_root;
+    const float length = glm::length(d);
+    if (length > params_.max_step_length_m) {
+      target = landing_root + d * (params_.max_step_length_m / length);
+    }
+  }
+  return target;
+}
+
+bool BodySolver::lock_is_on() const {
+  const SolverParams& p = params_;
+  return lock_since_max_s_ < p.gait_lock_timeout_periods * lock_period_s_ &&
+         glm::length(hmd_velocity_ws_) >= p.gait_lock_min_speed_mps &&
+         (p.gait_lock_tolerance <= 0.f || lock_regular_peaks_ >= 2);
+}
+
+bool BodySolver::phase_locked_gait(SolveOutput& out) {
+  const SolverParams& p = params_;
+  const float swing_s = p.gait_swing_share * lock_period_s_;
+  if (lock_max_interval_s_ > 0.f) {
+    // A maximum: the period follows the time between maxima (half-way, against one odd step).
+    // Regular peaks are a gait; irregular ones (a head that nods at heel strike, looking round)
+    // are not trusted until they settle.
+    const bool regular =
+        std::fabs(lock_max_interval_s_ - lock_period_s_) <= p.gait_lock_tolerance * lock_period_s_;
+    lock_regular_peaks_ = regular ? std::uint8_t(std::min(lock_regular_peaks_ + 1, 255)) : 0;
+    if (lock_max_interval_s_ > 0.3f && lock_max_interval_s_ < 1.f) {
+      lock_period_s_ += 0.5f * (std::clamp(lock_max_interval_s_, 0.3f, 0.9f) - lock_period_s_);
+    }
+    const float swing = p.gait_swing_share * lock_period_s_;
+    // The swinging foot is half-way: it lands half a swing after the true maximum. Which foot
+    // swings is told by the sway (the other one is planted under the head); with
+    // gait_sway_tau_s = 0 the solver's own alternation decides.
+    const float land_in = std::max(0.5f * swing - lock_since_max_s_, 0.04f);
+    int swinging = -1;
+    for (int f = 0; f < 2; ++f) {
+      if (feet_[f].state == FootState::stepping) {
+        feet_[f].speed_modifier = std::max(1.f - feet_[f].t, 0.f) / land_in;
+        swinging = f;
+      }
+    }
+    if (p.gait_sway_tau_s > 0.f) {
+      const int expected = lock_sway_left_ ? 1 : 0;  // head over the left foot: the right swings
+      lock_next_foot_ = std::uint8_t(1 - expected);
+      if (swinging < 0 && feet_[1 - expected].state == FootState::planted) {
+        // The expected foot should be in the air already: a short catch-up step.
+        FootRuntime& foot = feet_[expected];
+        start_step(static_cast<Foot>(expected), gait_landing_target(expected, land_in), out);
+        if (foot.state == FootState::stepping) {
+          foot.speed_modifier = 1.f / land_in;
+          foot.target_heading_ws = body_heading_ws_;
+          last_stepped_ = std::uint8_t(expected);
+        }
+      }
+    } else {
+      lock_next_foot_ = std::uint8_t(swinging >= 0 ? 1 - swinging : 1 - last_stepped_);
+    }
+    // The other foot's swing is centred on the next maximum.
+    lock_next_lift_s_ = lock_period_s_ - 0.5f * swing - lock_since_max_s_;
+    lock_scheduled_ = true;
+  }
+  const bool locked = lock_is_on();
+  if (!locked) {
+    lock_scheduled_ = false;
+    return false;
+  }
+  if (feet_[0].state != FootState::planted || feet_[1].state != FootState::planted) {
+    return true;  // a late foot delays the lift-off: never two feet up at once
+  }
+  if (!lock_scheduled_ || lock_next_lift_s_ > 0.f) {
+    // Not yet: only a foot left far behind (the distance trigger, widened) steps before then.
+    return false;
+  }
+  const int which = lock_next_foot_;
+  lock_next_foot_ = std::uint8_t(1 - which);
+  start_step(static_cast<Foot>(which), gait_landing_target(which, swing_s), out);
+  FootRuntime& foot = feet_[which];
+  if (foot.state == FootState::stepping) {
+    foot.speed_modifier = 1.f / swing_s;
+    foot.target_heading_ws = body_heading_ws_;
+  }
+  last_stepped_ = std::uint8_t(which);
+  // Free-running until the next maximum corrects it: the next lift-off one period later.
+  lock_next_lift_s_ += lock_period_s_;
+  return true;
+}
+
 void BodySolver::evaluate_gait(SolveOutput& out) {
   const SolverParams& p = params_;
+  bool locked = false;
+  if (p.gait_phase_lock) {
+    if (phase_locked_gait(out)) {
+      return;
+    }
+    locked = lock_is_on();
+  }
   if (feet_[0].state != FootState::planted || feet_[1].state != FootState::planted ||
       cooldown_s_ > 0.f) {
     return;  // one foot always on the ground, as in the paper
@@ -767,7 +917,9 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
   float duration = p.gait_step_duration_s;
   float landing_s = duration;  // when the real foot will be down again, from now
   float trigger = std::max(p.gait_trigger_m, 1e-3f);
-  if (p.gait_bob_min_m > 0.f && bob_since_min_s_ < 1.f) {
+  if (locked) {
+    trigger *= p.gait_bob_trigger_factor;  // the phase lock times the steps; this is a backstop
+  } else if (p.gait_bob_min_m > 0.f && bob_since_min_s_ < 1.f) {
     // Walking with a head bob: steps start at the bob's minima, lasting most of a period.
     if (bob_pending_s_ >= -0.3f && bob_pending_s_ <= 0.f) {
       trigger = 0.05f;

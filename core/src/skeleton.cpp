@@ -200,9 +200,12 @@ void humanoid_rest_offsets(Sex sex, float stature_m, const HumanoidProportions& 
     pos[shoulder + 3] = pos[shoulder + 2] + glm::vec3(s * p.forearm_length * h, 0.f, 0.f);
     const int upper_leg = side == 0 ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg);
     pos[upper_leg] = {s * half_hips, p.hip_height * h, 0.f};
-    pos[upper_leg + 1] = {s * half_hips, p.knee_height * h, 0.f};
-    pos[upper_leg + 2] = {s * half_hips, p.ankle_height * h, 0.f};
-    pos[upper_leg + 3] = {s * half_hips, 0.3f * p.ankle_height * h, 0.55f * p.foot_length * h};
+    const float slack = p.leg_slack * h;
+    const float ankle_y = p.ankle_height * h - slack;
+    pos[upper_leg + 1] = {s * half_hips, p.knee_height * h - 0.5f * slack, 0.f};
+    pos[upper_leg + 2] = {s * half_hips, ankle_y, 0.f};
+    pos[upper_leg + 3] = {s * half_hips, 0.3f * p.ankle_height * h - slack,
+                          0.55f * p.foot_length * h};
   }
   out[0] = pos[0];
   for (int i = 1; i < kJointCount; ++i) {

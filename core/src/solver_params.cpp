@@ -8,33 +8,34 @@ SolverParams SolverParams::embody() {
   SolverParams p = seed();
   // Fitted against data/mocap with embody-eval (docs/solver.md, "Embody improvements"; the second
   // tuning round searched the gait, turn, stance and posture values jointly, scored at
-  // 30, 60 and 90 Hz so that they do not hang on one tick rate).
-  p.max_step_height_m = 0.12f;      // apex 6 cm: the seed's 0.5 * |step| is a high knee lift
+  // 30, 60 and 90 Hz so that they do not hang on one tick rate; the third round, with
+  // tools/eval/tune.py, moved the stance, turn, trunk-twist, crouch and step-size values).
+  p.max_step_height_m = 0.093f;     // apex 4.6 cm: the seed's 0.5 * |step| is a high knee lift
   p.hmd_speed_filter_tau_s = 0.1f;  // §3.3: low-pass instead of raw frame differences
   p.hmd_speed_horizontal = true;    // nodding is not walking
-  p.crouch_pelvis_share = 0.618f;
-  p.crouch_dead_zone_m = 0.05f;
+  p.crouch_pelvis_share = 0.631f;
+  p.crouch_dead_zone_m = 0.044f;
   p.hunch_from_hands_gain = 1.128f;
-  p.max_stance_width_m = 0.45f;  // §3.4.1: "doing a split"
-  p.turn_in_place_rad = 0.735f;  // 42°
+  p.max_stance_width_m = 0.496f;  // §3.4.1: "doing a split"
+  p.turn_in_place_rad = 0.584f;   // 33°
   p.foot_yaw_follows_body = true;
-  p.turn_heading_tau_s = 2.045f;
+  p.turn_heading_tau_s = 2.325f;
   p.step_cooldown_s = 0.079f;
-  p.max_step_length_m = 0.614f;
+  p.max_step_length_m = 0.797f;
   p.joint_centre_proportions = true;
   p.gait_step_duration_s = 0.289f;
   p.gait_trigger_m = 0.324f;
   p.gait_predict_s = 0.006f;
   p.gait_lead_s = 0.268f;
-  p.hips_yaw_feet_weight = 0.064f;
+  p.hips_yaw_feet_weight = 0.193f;
   p.step_easing = true;
-  p.stance_width_m = 0.249f;  // VRIK's footDistance is 0.3 m
+  p.stance_width_m = 0.256f;  // VRIK's footDistance is 0.3 m
   p.gait_bob_min_m = 0.004f;
   p.gait_bob_trigger_factor = 3.349f;
   p.gait_bob_step_share = 0.757f;
   p.gait_bob_delay_s = 0.154f;
-  // heel_off_max_m and knee_bend_drop_m stay 0: measured, they cost more lower-body error than
-  // they saved (docs/solver.md).
+  // heel_off_max_m, knee_bend_drop_m and leg_slack_ratio stay 0 and gait_phase_lock false:
+  // measured, they cost more than they saved on the ten clips (docs/solver.md, items 11-13).
   return p;
 }
 
@@ -54,58 +55,103 @@ std::string_view to_string(ParamsError error) {
       return "bad_check_distance";
     case ParamsError::bad_calibration_mode:
       return "bad_calibration_mode";
+    case ParamsError::out_of_range:
+      return "out_of_range";
   }
   return "unknown";
 }
 
+namespace {
+
+// Every float field once; validate() checks each, embody-eval --params sets them by name.
+#define EMBODY_FLOAT_FIELD(name) \
+  SolverParamFloat {             \
+#name, &SolverParams::name   \
+  }
+constexpr SolverParamFloat kFloatFields[] = {
+    EMBODY_FLOAT_FIELD(eye_height_ratio),
+    EMBODY_FLOAT_FIELD(grip_to_wrist_m),
+    EMBODY_FLOAT_FIELD(theta_trigger_rad),
+    EMBODY_FLOAT_FIELD(check_distance_cop_m),
+    EMBODY_FLOAT_FIELD(check_distance_q_m),
+    EMBODY_FLOAT_FIELD(step_length_factor),
+    EMBODY_FLOAT_FIELD(hmd_speed_factor),
+    EMBODY_FLOAT_FIELD(max_step_duration_s),
+    EMBODY_FLOAT_FIELD(step_height_factor),
+    EMBODY_FLOAT_FIELD(max_step_height_m),
+    EMBODY_FLOAT_FIELD(reset_duration_s),
+    EMBODY_FLOAT_FIELD(hmd_speed_filter_tau_s),
+    EMBODY_FLOAT_FIELD(trunk_stiffness),
+    EMBODY_FLOAT_FIELD(trunk_damping),
+    EMBODY_FLOAT_FIELD(trunk_max_lag_m),
+    EMBODY_FLOAT_FIELD(hip_hinge_max_m),
+    EMBODY_FLOAT_FIELD(crouch_hips_back_factor),
+    EMBODY_FLOAT_FIELD(max_stance_width_m),
+    EMBODY_FLOAT_FIELD(com_velocity_lookahead_s),
+    EMBODY_FLOAT_FIELD(turn_in_place_rad),
+    EMBODY_FLOAT_FIELD(turn_heading_tau_s),
+    EMBODY_FLOAT_FIELD(step_cooldown_s),
+    EMBODY_FLOAT_FIELD(max_step_length_m),
+    EMBODY_FLOAT_FIELD(hinge_fade_speed_mps),
+    EMBODY_FLOAT_FIELD(crouch_pelvis_share),
+    EMBODY_FLOAT_FIELD(crouch_dead_zone_m),
+    EMBODY_FLOAT_FIELD(hunch_from_hands_gain),
+    EMBODY_FLOAT_FIELD(hunch_filter_tau_s),
+    EMBODY_FLOAT_FIELD(leg_reach_drop_max_m),
+    EMBODY_FLOAT_FIELD(gait_step_duration_s),
+    EMBODY_FLOAT_FIELD(gait_trigger_m),
+    EMBODY_FLOAT_FIELD(gait_predict_s),
+    EMBODY_FLOAT_FIELD(gait_lead_s),
+    EMBODY_FLOAT_FIELD(gait_bob_min_m),
+    EMBODY_FLOAT_FIELD(gait_bob_step_share),
+    EMBODY_FLOAT_FIELD(gait_bob_delay_s),
+    EMBODY_FLOAT_FIELD(gait_bob_trigger_factor),
+    EMBODY_FLOAT_FIELD(stance_width_m),
+    EMBODY_FLOAT_FIELD(hips_yaw_feet_weight),
+    EMBODY_FLOAT_FIELD(heel_off_max_m),
+    EMBODY_FLOAT_FIELD(knee_bend_drop_m),
+    EMBODY_FLOAT_FIELD(leg_slack_ratio),
+    EMBODY_FLOAT_FIELD(gait_swing_share),
+    EMBODY_FLOAT_FIELD(gait_stance_lead_share),
+    EMBODY_FLOAT_FIELD(gait_lock_timeout_periods),
+    EMBODY_FLOAT_FIELD(gait_lock_min_speed_mps),
+    EMBODY_FLOAT_FIELD(gait_lock_tolerance),
+    EMBODY_FLOAT_FIELD(gait_bob_hysteresis_m),
+    EMBODY_FLOAT_FIELD(gait_sway_tau_s),
+};
+#undef EMBODY_FLOAT_FIELD
+#define EMBODY_BOOL_FIELD(name) \
+  SolverParamBool {             \
+#name, &SolverParams::name  \
+  }
+constexpr SolverParamBool kBoolFields[] = {
+    EMBODY_BOOL_FIELD(reset_on_tracking_loss),
+    EMBODY_BOOL_FIELD(hmd_speed_horizontal),
+    EMBODY_BOOL_FIELD(foot_yaw_follows_body),
+    EMBODY_BOOL_FIELD(joint_centre_proportions),
+    EMBODY_BOOL_FIELD(step_easing),
+    EMBODY_BOOL_FIELD(gait_phase_lock),
+};
+#undef EMBODY_BOOL_FIELD
+
+}  // namespace
+
+std::span<const SolverParamFloat> solver_param_floats() {
+  return kFloatFields;
+}
+
+std::span<const SolverParamBool> solver_param_bools() {
+  return kBoolFields;
+}
+
 ParamsError validate(const SolverParams& p) {
-  const float fields[] = {p.eye_height_ratio,
-                          p.theta_trigger_rad,
-                          p.grip_to_wrist_m,
-                          p.check_distance_cop_m,
-                          p.check_distance_q_m,
-                          p.step_length_factor,
-                          p.hmd_speed_factor,
-                          p.max_step_duration_s,
-                          p.step_height_factor,
-                          p.max_step_height_m,
-                          p.reset_duration_s,
-                          p.hmd_speed_filter_tau_s,
-                          p.trunk_stiffness,
-                          p.trunk_damping,
-                          p.trunk_max_lag_m,
-                          p.hip_hinge_max_m,
-                          p.crouch_hips_back_factor,
-                          p.max_stance_width_m,
-                          p.com_velocity_lookahead_s,
-                          p.turn_in_place_rad,
-                          p.step_cooldown_s,
-                          p.max_step_length_m,
-                          p.hinge_fade_speed_mps,
-                          p.crouch_pelvis_share,
-                          p.leg_reach_drop_max_m,
-                          p.heel_off_max_m,
-                          p.knee_bend_drop_m,
-                          p.gait_step_duration_s,
-                          p.gait_trigger_m,
-                          p.gait_predict_s,
-                          p.gait_lead_s,
-                          p.stance_width_m,
-                          p.hips_yaw_feet_weight,
-                          p.crouch_dead_zone_m,
-                          p.gait_bob_min_m,
-                          p.gait_bob_step_share,
-                          p.gait_bob_trigger_factor,
-                          p.gait_bob_delay_s,
-                          p.hunch_from_hands_gain,
-                          p.hunch_filter_tau_s};
-  for (const float f : fields) {
-    if (!std::isfinite(f)) {
+  for (const SolverParamFloat& f : kFloatFields) {
+    if (!std::isfinite(p.*f.field)) {
       return ParamsError::non_finite;
     }
   }
-  for (const float f : fields) {
-    if (f < 0.f) {
+  for (const SolverParamFloat& f : kFloatFields) {
+    if (p.*f.field < 0.f) {
       return ParamsError::negative;
     }
   }
@@ -121,6 +167,10 @@ ParamsError validate(const SolverParams& p) {
   }
   if (p.check_distance_cop_m <= 0.f || p.check_distance_q_m <= 0.f) {
     return ParamsError::bad_check_distance;
+  }
+  if (p.gait_swing_share <= 0.f || p.gait_swing_share > 1.f || p.gait_stance_lead_share > 2.f ||
+      p.leg_slack_ratio > 0.1f) {
+    return ParamsError::out_of_range;
   }
   return ParamsError::ok;
 }

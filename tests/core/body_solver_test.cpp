@@ -5,6 +5,8 @@
 #include <cstring>
 #include <optional>
 #include <random>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -277,6 +279,98 @@ TEST(EmbodyGait, WalkingAlternatesFeetWithFewLongStepsLandingAheadOfThePelvis) {
   // The feet end up near the body, one of them ahead of where the pelvis was at the last lift.
   EXPECT_LT(std::fabs(out.feet[0].position_ws.z - out.world[0].position.z), 0.8f);
   EXPECT_TRUE(test::all_finite(out));
+}
+
+// Walks 5 s along -Z at 1.1 m/s with a 1 cm head bob whose peaks come every `period_s` (one per
+// step, as a walking head's); returns the step_started events with their tick.
+std::vector<std::pair<int, StepEvent>> walk_with_peaks(BodySolver& solver, SolveOutput& out,
+                                                       float period_s) {
+  std::vector<std::pair<int, StepEvent>> events;
+  for (int tick = 0; tick < 300; ++tick) {
+    const float t = kDt * float(tick);
+    const float z = -(t < 0.5f ? 1.1f * t * t : 1.1f * (t - 0.25f));
+    const float bob = 0.01f * std::cos(2.f * 3.14159265f * t / period_s);  // peaks at k * period
+    EXPECT_EQ(solver.step(kDt, standing_input(0.f, z, 0.f, test::kEyeHeightM - 0.01f + bob), out),
+              InputError::ok);
+    for (int e = 0; e < out.event_count; ++e) {
+      if (out.events[e].kind == StepEventKind::step_started) {
+        events.emplace_back(tick, out.events[e]);
+      }
+    }
+  }
+  return events;
+}
+
+TEST(EmbodyGait, PhaseLockCentresEachSwingOnAHeadBobPeak) {
+  SolverParams params = SolverParams::embody();
+  params.gait_phase_lock = true;
+  params.gait_sway_tau_s = 0.f;  // no sway in this script: alternation picks the foot
+  params.gait_swing_share = 0.8f;
+  const float period_s = 0.6f;
+  BodySolver solver = calibrated_solver(params);
+  SolveOutput out;
+  const auto steps = walk_with_peaks(solver, out, period_s);
+  // After the lock has formed (2 s), one lift-off per period, feet alternating, each half a
+  // swing before a peak (k * period), so that the swing is centred on it.
+  const int period_ticks = int(std::lround(period_s / kDt));
+  const int half_swing_ticks = int(std::lround(0.5f * 0.8f * period_s / kDt));
+  int checked = 0;
+  for (std::size_t i = 1; i < steps.size(); ++i) {
+    if (steps[i - 1].first < 120) {
+      continue;
+    }
+    EXPECT_NE(steps[i].second.foot, steps[i - 1].second.foot) << "step at tick " << steps[i].first;
+    EXPECT_NEAR(steps[i].first - steps[i - 1].first, period_ticks, 2)
+        << "step at tick " << steps[i].first;
+    const int to_next_peak = (period_ticks - steps[i].first % period_ticks) % period_ticks;
+    EXPECT_NEAR(to_next_peak, half_swing_ticks, 2) << "step at tick " << steps[i].first;
+    ++checked;
+  }
+  EXPECT_GE(checked, 4);
+  EXPECT_TRUE(test::all_finite(out));
+}
+
+TEST(EmbodyGait, WithoutAPeakThePhaseLockLetsGoAndStandingTakesNoStep) {
+  SolverParams params = SolverParams::embody();
+  params.gait_phase_lock = true;
+  BodySolver solver = calibrated_solver(params);
+  SolveOutput out;
+  (void)walk_with_peaks(solver, out, 0.6f);
+  // Stop where the walk ended (the head still) and settle: at most two steps to close the stance,
+  // then none.
+  int late_steps = 0;
+  for (int tick = 0; tick < 240; ++tick) {
+    ASSERT_EQ(solver.step(kDt, standing_input(0.f, -(1.1f * (5.f - 0.25f)), 0.f), out),
+              InputError::ok);
+    for (int e = 0; e < out.event_count; ++e) {
+      late_steps += tick >= 90 && out.events[e].kind == StepEventKind::step_started;
+    }
+  }
+  EXPECT_EQ(late_steps, 0);
+  EXPECT_EQ(out.feet[0].state, FootState::planted);
+  EXPECT_EQ(out.feet[1].state, FootState::planted);
+}
+
+TEST(EmbodyBodyModel, LegSlackBendsTheStandingKneesForward) {
+  SolverParams params = SolverParams::embody();
+  params.leg_slack_ratio = 0.04f;
+  BodySolver solver = calibrated_solver(params);
+  SolveOutput out;
+  for (int tick = 0; tick < 30; ++tick) {
+    ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
+  }
+  const glm::vec3 forward{0.f, 0.f, -1.f};  // the user faces -Z
+  for (const auto& [hip, knee, ankle] :
+       {std::tuple{Joint::left_upper_leg, Joint::left_lower_leg, Joint::left_foot},
+        std::tuple{Joint::right_upper_leg, Joint::right_lower_leg, Joint::right_foot}}) {
+    const glm::vec3 h = out.world[index_of(hip)].position;
+    const glm::vec3 k = out.world[index_of(knee)].position;
+    const glm::vec3 a = out.world[index_of(ankle)].position;
+    // The knee sticks out in front of the hip-ankle line, and the leg still reaches the foot.
+    EXPECT_GT(glm::dot(k - 0.5f * (h + a), forward), 0.04f);
+    EXPECT_LT(a.y, 0.08f);
+  }
+  EXPECT_EQ(out.ik_unreachable_mask & (kIkLeftLeg | kIkRightLeg), 0);
 }
 
 TEST(EmbodyGait, StandingStillAndLookingRoundTakesNoStep) {

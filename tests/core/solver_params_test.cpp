@@ -1,6 +1,9 @@
 #include "embody/core/solver_params.h"
 
+#include <algorithm>
 #include <limits>
+#include <string_view>
+#include <vector>
 
 #include <embody_test_matchers.h>
 
@@ -42,6 +45,44 @@ TEST(SolverParams, RejectsNanNegativeAndZeroDuration) {
   p = SolverParams::seed();
   p.eye_height_ratio = 1.2f;
   EXPECT_EQ(validate(p), ParamsError::bad_eye_ratio);
+}
+
+TEST(SolverParams, RejectsSharesAndSlackOutsideTheirRange) {
+  SolverParams p = SolverParams::embody();
+  p.gait_swing_share = 1.2f;  // a swing longer than a step would lift both feet
+  EXPECT_EQ(validate(p), ParamsError::out_of_range);
+  p = SolverParams::embody();
+  p.gait_swing_share = 0.f;
+  EXPECT_EQ(validate(p), ParamsError::out_of_range);
+  p = SolverParams::embody();
+  p.leg_slack_ratio = 0.2f;
+  EXPECT_EQ(validate(p), ParamsError::out_of_range);
+  EXPECT_EQ(to_string(ParamsError::out_of_range), "out_of_range");
+}
+
+TEST(SolverParams, FieldTablesNameEveryFieldOnceAndReachIt) {
+  // Every listed field is a distinct member: setting each one to a marker changes that field
+  // only, and a NaN in any of them is caught by validate() (which walks the same table).
+  std::vector<std::string_view> names;
+  for (const SolverParamFloat& f : solver_param_floats()) {
+    names.push_back(f.name);
+    SolverParams p = SolverParams::embody();
+    p.*f.field = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_EQ(validate(p), ParamsError::non_finite) << f.name;
+  }
+  for (const SolverParamBool& f : solver_param_bools()) {
+    names.push_back(f.name);
+  }
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(std::adjacent_find(names.begin(), names.end()), names.end());
+  // sizeof: every float and bool member of SolverParams (plus the one-byte enum) is listed.
+  const std::size_t listed = solver_param_floats().size() * sizeof(float) +
+                             solver_param_bools().size() * sizeof(bool) + sizeof(CalibrationMode);
+  EXPECT_LE(listed, sizeof(SolverParams));
+  // Whatever is not listed is padding: at most 3 bytes after each bool or the enum.
+  EXPECT_GE(listed + 3 * (solver_param_bools().size() + 1), sizeof(SolverParams));
+  EXPECT_NE(std::find(names.begin(), names.end(), "gait_phase_lock"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "leg_slack_ratio"), names.end());
 }
 
 }  // namespace

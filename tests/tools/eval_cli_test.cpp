@@ -122,4 +122,39 @@ TEST_F(EvalCli, RunsAtAnotherTickRate) {
   EXPECT_EQ(rows, 1u + 180u);  // header + floor(239 / 120 * 90) + 1 ticks
 }
 
+TEST_F(EvalCli, ParamsFileOverridesThePresetByFieldName) {
+  const std::string params =
+      write("p.json", R"({"gait_swing_share": 0.7, "gait_phase_lock": true})");
+  const CliRun printed = run("--params " + params + " --print-params");
+  ASSERT_EQ(printed.status, 0) << printed.output;
+  const nlohmann::json doc = nlohmann::json::parse(printed.output);
+  EXPECT_DOUBLE_EQ(doc["gait_swing_share"].get<double>(), 0.7);
+  EXPECT_EQ(doc["gait_phase_lock"], true);
+  // The rest is the embody preset: printing it and reading it back changes nothing.
+  const std::string all = write("all.json", printed.output);
+  const CliRun again = run("--params " + all + " --print-params");
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(nlohmann::json::parse(again.output), doc);
+  // And the override reaches the solver: the tiny clip's table names the mode.
+  const std::string clip =
+      write("tiny_mb.bvh", embody::eval::testing::mb_clip_with_tpose(240, 0.0));
+  const CliRun solved = run("--params " + params + " " + clip);
+  ASSERT_EQ(solved.status, 0) << solved.output;
+  EXPECT_NE(solved.output.find("mode embody+params"), std::string::npos) << solved.output;
+}
+
+TEST_F(EvalCli, ParamsFileErrorsNameTheField) {
+  const auto fails_with = [&](const std::string& json, const std::string& message) {
+    const CliRun r = run("--params " + write("bad.json", json) + " --print-params");
+    EXPECT_EQ(r.status, 2) << json;
+    EXPECT_NE(r.output.find(message), std::string::npos) << r.output;
+  };
+  fails_with(R"({"gait_swing_sahre": 0.7})", "unknown solver parameter 'gait_swing_sahre'");
+  fails_with(R"({"gait_swing_share": "fast"})", "'gait_swing_share' takes a number");
+  fails_with(R"({"gait_phase_lock": 1})", "'gait_phase_lock' takes true or false");
+  fails_with(R"({"gait_swing_share": 1.5})", "invalid: out_of_range");
+  fails_with(R"([1, 2])", "must be a JSON object");
+  EXPECT_EQ(run("--params").status, 2);
+}
+
 }  // namespace

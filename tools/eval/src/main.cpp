@@ -5,6 +5,7 @@
 #include <exception>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -27,6 +28,10 @@ options:
   --mode seed|embody  solver parameters: seed = the paper's (SolverParams::seed()),
                       embody = ours (SolverParams::embody()); default embody
   --tick-hz HZ        solver tick rate; the capture is resampled to it (default 60)
+  --params FILE.json  override fields of the mode's preset by name, e.g. {"gait_swing_share": 0.7}
+                      (SolverParams' member names; numbers and true/false)
+  --print-params      print the effective solver parameters (the mode's preset with --params
+                      applied) as JSON and exit
   --json FILE         write every metric of every clip, and the means, as JSON
   --dump FILE.csv     write, per tick, the world position of every compared joint of the captured
                       and the solved body (enough to recompute every metric)
@@ -48,7 +53,8 @@ int main(int argc, char** argv) {
   using namespace embody::eval;
   std::string mode = "embody";
   double tick_hz = 60.0;
-  std::string json_path, dump_path;
+  std::string json_path, dump_path, params_path;
+  bool print_params = false;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
@@ -76,6 +82,14 @@ int main(int argc, char** argv) {
         return usage_error("--json takes a file name");
       }
       json_path = v;
+    } else if (arg == "--print-params") {
+      print_params = true;
+    } else if (arg == "--params") {
+      const char* v = value();
+      if (v == nullptr) {
+        return usage_error("--params takes a JSON file name");
+      }
+      params_path = v;
     } else if (arg == "--dump") {
       const char* v = value();
       if (v == nullptr) {
@@ -88,11 +102,31 @@ int main(int argc, char** argv) {
       files.emplace_back(arg);
     }
   }
+
+  const SolverMode solver_mode = mode == "seed" ? SolverMode::kSeed : SolverMode::kEmbody;
+  embody::core::SolverParams params = params_for(solver_mode);
+  if (!params_path.empty()) {
+    std::ifstream in(params_path);
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    if (!in && !in.eof()) {
+      std::cerr << "embody-eval: cannot read " << params_path << "\n";
+      return 2;
+    }
+    try {
+      apply_params_json(text, params);
+    } catch (const std::exception& e) {
+      std::cerr << "embody-eval: " << params_path << ": " << e.what() << "\n";
+      return 2;
+    }
+    mode += "+params";
+  }
+  if (print_params) {
+    std::cout << params_json(params) << "\n";
+    return 0;
+  }
   if (files.empty()) {
     return usage_error("no clip given");
   }
-
-  const SolverMode solver_mode = mode == "seed" ? SolverMode::kSeed : SolverMode::kEmbody;
   CaptureOptions options;
   options.tick_hz = tick_hz;
   std::vector<ClipResult> results;
@@ -109,7 +143,7 @@ int main(int argc, char** argv) {
       result.info = capture.info;
       result.eye_height_m = capture.eye_height_m;
       result.captured = capture.joints;
-      result.solved = solve_capture(capture, solver_mode);
+      result.solved = solve_capture(capture, params);
       result.metrics = compute_metrics(result.captured, result.solved, tick_hz);
       results.push_back(std::move(result));
     } catch (const std::exception& e) {

@@ -1,6 +1,11 @@
 #include "embody/eval/solve.h"
 
+#include <charconv>
+#include <cstdlib>
 #include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "embody/core/body_solver.h"
 
@@ -70,9 +75,69 @@ JointPositions compared_from_solver(const glm::dvec3* j) {
   return p;
 }
 
+core::SolverParams params_for(SolverMode mode) {
+  return mode == SolverMode::kSeed ? core::SolverParams::seed() : core::SolverParams::embody();
+}
+
+void apply_params_json(std::string_view json_text, core::SolverParams& params) {
+  const nlohmann::json doc = nlohmann::json::parse(json_text, nullptr, /*allow_exceptions=*/false);
+  if (doc.is_discarded() || !doc.is_object()) {
+    throw std::runtime_error("solver parameters must be a JSON object of field: value");
+  }
+  core::SolverParams result = params;
+  for (const auto& [name, value] : doc.items()) {
+    bool known = false;
+    for (const core::SolverParamFloat& f : core::solver_param_floats()) {
+      if (f.name == name) {
+        if (!value.is_number()) {
+          throw std::runtime_error("solver parameter '" + name + "' takes a number");
+        }
+        result.*f.field = value.get<float>();
+        known = true;
+      }
+    }
+    for (const core::SolverParamBool& f : core::solver_param_bools()) {
+      if (f.name == name) {
+        if (!value.is_boolean()) {
+          throw std::runtime_error("solver parameter '" + name + "' takes true or false");
+        }
+        result.*f.field = value.get<bool>();
+        known = true;
+      }
+    }
+    if (!known) {
+      throw std::runtime_error("unknown solver parameter '" + name +
+                               "' (the names are SolverParams' fields, core/include/embody/core/"
+                               "solver_params.h)");
+    }
+  }
+  if (const core::ParamsError e = core::validate(result); e != core::ParamsError::ok) {
+    throw std::runtime_error("the solver parameters are invalid: " +
+                             std::string(core::to_string(e)));
+  }
+  params = result;
+}
+
+std::string params_json(const core::SolverParams& params) {
+  nlohmann::ordered_json doc = nlohmann::ordered_json::object();
+  for (const core::SolverParamFloat& f : core::solver_param_floats()) {
+    // The float's shortest decimal form (0.936, not 0.9359999895), read back as a double.
+    char text[32];
+    const auto end = std::to_chars(text, text + sizeof text, params.*f.field).ptr;
+    doc[std::string(f.name)] = std::strtod(std::string(text, end).c_str(), nullptr);
+  }
+  for (const core::SolverParamBool& f : core::solver_param_bools()) {
+    doc[std::string(f.name)] = params.*f.field;
+  }
+  return doc.dump(2);
+}
+
 std::vector<JointPositions> solve_capture(const Capture& capture, SolverMode mode) {
-  const core::SolverParams params =
-      mode == SolverMode::kSeed ? core::SolverParams::seed() : core::SolverParams::embody();
+  return solve_capture(capture, params_for(mode));
+}
+
+std::vector<JointPositions> solve_capture(const Capture& capture,
+                                          const core::SolverParams& params) {
   if (capture.tracking.empty()) {
     return {};
   }

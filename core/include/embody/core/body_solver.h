@@ -142,6 +142,10 @@ class BodySolver {
   void advance_feet(float dt_s, SolveOutput& out);
   void evaluate_balance(SolveOutput& out);
   void evaluate_gait(SolveOutput& out);
+  // [embody] The phase-locked gait; false when it is not locked (the distance trigger decides).
+  bool phase_locked_gait(SolveOutput& out);
+  bool lock_is_on() const;
+  glm::vec3 gait_landing_target(int foot, float landing_in_s) const;
   float leg_reach_drop_m(const glm::vec3& hips_ws, const glm::quat& hips_rot) const;
   void start_step(Foot foot, const glm::vec3& target_ws, SolveOutput& out);
   void start_reset(Foot foot, SolveOutput& out);
@@ -191,6 +195,20 @@ class BodySolver {
   float bob_since_min_s_ = 10.f;  // time since the last gait minimum
   float bob_period_s_ = 0.55f;    // last time between gait minima
   float bob_pending_s_ = -1.f;    // >= 0: a bob-timed step starts when this reaches 0
+  // [embody] phase-locked gait (gait_phase_lock).
+  float lock_extreme_y_ = 0.f;       // the running peak (or trough) of the HMD height
+  float lock_extreme_age_s_ = 0.f;   // time since that running extreme
+  bool lock_seeking_max_ = false;    // looking for a peak (true) or a trough
+  float lock_since_max_s_ = 10.f;    // time since the last gait peak (the true one)
+  float lock_max_interval_s_ = 0.f;  // > 0 on the tick a maximum is detected: time since the
+                                     // one before
+  float lock_period_s_ = 0.55f;      // estimated step period, seconds
+  float lock_next_lift_s_ = 0.f;     // time until the scheduled lift-off (when lock_scheduled_)
+  bool lock_scheduled_ = false;
+  std::uint8_t lock_next_foot_ = 0;      // the foot of the next scheduled lift-off
+  std::uint8_t lock_regular_peaks_ = 0;  // peaks in a row whose interval matched the period
+  glm::vec3 lock_sway_centre_ws_{0.f};   // low-passed horizontal HMD position (the walking line)
+  bool lock_sway_left_ = false;          // at the last peak the head was left of that line
 
   // Trunk spring-damper state.
   glm::vec3 hips_ws_{0.f};

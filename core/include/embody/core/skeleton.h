@@ -156,6 +156,10 @@ struct HumanoidProportions {
   float middle_trunk_share = 0.357f;
   // Height of the neck joint, fraction of stature (the seed's table: at shoulder height).
   float neck_height = 0.818f;
+  // How much longer thigh + shank are than the hip joints' height above the ankle joints,
+  // fraction of stature (SolverParams::leg_slack_ratio). The rest pose keeps straight legs, so
+  // its knees and ankles sit lower by half and all of it; the foot below the ankle is unchanged.
+  float leg_slack = 0.f;
 };
 
 // The default proportions for a sex. Drillis & Contini do not differ by sex; the trunk split does

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string_view>
 
 namespace embody::core {
@@ -169,6 +170,36 @@ struct SolverParams {
   // [embody] The pelvis sits this much below the trunk's rest length under the neck, so the
   // standing knees keep a slight bend. 0 = off.
   float knee_bend_drop_m = 0.f;
+  // [embody] Thigh + shank are this much longer (fraction of stature) than the hip joints'
+  // height above the ankle joints of a straight-legged rest pose, so the pelvis at its standing
+  // height leaves the knees slightly bent and a planted foot stays within reach for longer.
+  // Optical-capture skeletons measure about 6 % of the leg more than the straight-leg height
+  // (docs/solver.md). 0 = straight legs (paper).
+  float leg_slack_ratio = 0.f;
+
+  // --- [embody] Phase-locked gait (docs/solver.md, "Phase-locked gait") -------------------------
+  // A walking head is highest in the middle of each swing (the other leg is upright under the
+  // body). With gait_phase_lock on (and gait_step_duration_s > 0), each maximum of the HMD height
+  // while walking re-times an oscillator of period = the time between maxima: the swinging foot
+  // is made to land gait_swing_share / 2 of a period after the maximum, and the other foot lifts
+  // so that its own swing is centred on the next maximum. A stepping foot lands ahead of where
+  // the pelvis will be by the filtered HMD velocity x gait_stance_lead_share x period (half the
+  // distance the body covers while that foot is planted). Without maxima for
+  // gait_lock_timeout_periods periods, or below gait_lock_min_speed_mps, the distance trigger
+  // of the predictive gait takes over again.
+  bool gait_phase_lock = false;
+  float gait_swing_share = 0.79f;        // swing duration / step period (walking: ~0.8)
+  float gait_stance_lead_share = 0.62f;  // landing lead, periods of travel
+  float gait_lock_timeout_periods = 1.9f;
+  float gait_lock_min_speed_mps = 0.38f;
+  // The lock holds only after two peaks in a row came within this share of the period of the
+  // one before (a regular gait); 0 = no check.
+  float gait_lock_tolerance = 0.f;
+  float gait_bob_hysteresis_m = 0.006f;  // a peak counts once the HMD is this much below it
+  // Which foot swings at a peak: the head sways off the walking line (the HMD path low-passed
+  // with this time constant, s) towards the planted foot. 0 = the solver's alternation decides
+  // (the default: on the ten clips the sway picked the wrong foot too often, docs/solver.md).
+  float gait_sway_tau_s = 0.f;
 
   // The paper's values (FIELD.md §1 readings).
   static SolverParams seed() { return SolverParams{}; }
@@ -184,8 +215,23 @@ enum class ParamsError : std::uint8_t {
   bad_step_duration,   // max_step_duration_s <= 0 or reset_duration_s < 0
   bad_check_distance,  // check distances <= 0
   bad_calibration_mode,
+  out_of_range,  // a share or ratio outside its documented range (gait shares, leg slack)
 };
 std::string_view to_string(ParamsError error);
 ParamsError validate(const SolverParams& params);
+
+// The tunable fields by name (the C++ member name), for tools that read a preset from a file
+// (embody-eval --params) and for validate(). Every float field is listed once; the enum
+// calibration_mode is not.
+struct SolverParamFloat {
+  std::string_view name;
+  float SolverParams::*field;
+};
+struct SolverParamBool {
+  std::string_view name;
+  bool SolverParams::*field;
+};
+std::span<const SolverParamFloat> solver_param_floats();
+std::span<const SolverParamBool> solver_param_bools();
 
 }  // namespace embody::core

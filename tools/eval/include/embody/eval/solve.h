@@ -2,8 +2,10 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "embody/core/solver_params.h"
 #include "embody/eval/capture.h"
 
 namespace embody::eval {
@@ -13,6 +15,20 @@ enum class SolverMode { kSeed, kEmbody };  // SolverParams::seed() / SolverParam
 // The solved compared joints per tick (capture.joints' layout). Throws std::runtime_error naming
 // the clip when calibration fails or the solver rejects an input.
 std::vector<JointPositions> solve_capture(const Capture& capture, SolverMode mode);
+std::vector<JointPositions> solve_capture(const Capture& capture, const core::SolverParams& params);
+
+// The preset of a mode.
+core::SolverParams params_for(SolverMode mode);
+
+// Overrides `params` with the fields of a JSON object given by their SolverParams member names
+// (numbers for float fields, true/false for switches), e.g. {"gait_swing_share": 0.75}. Throws
+// std::runtime_error naming the field for an unknown name, a value of the wrong type, or a result
+// that validate() refuses.
+void apply_params_json(std::string_view json_text, core::SolverParams& params);
+
+// Every float and bool field of `params` by name, as a JSON object text (apply_params_json's
+// input format).
+std::string params_json(const core::SolverParams& params);
 
 // From the solver's 22 joints (world positions, the core's wire order) to the compared joints.
 // `joints22` holds 22 positions.
