@@ -112,6 +112,8 @@ def main():
     ap.add_argument("--min-wins", type=int, default=8)
     ap.add_argument("--win-penalty", type=float, default=2.0,
                     help="cm added to the score per clip short of --min-wins (2)")
+    ap.add_argument("--freeze", default="",
+                    help="comma-separated searched fields to leave at their start value")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", required=True, help="where the best overrides are written")
     args = ap.parse_args()
@@ -139,7 +141,11 @@ def main():
     best_score, best_detail = score(args.eval, clips, best, seeds, rates, args.min_wins, args.win_penalty)
     print(f"start: {best_score:.3f}  ({best_detail})", flush=True)
     rng = random.Random(args.seed)
-    names = list(SEARCHED)
+    frozen = {n for n in args.freeze.split(",") if n}
+    unknown = frozen - set(SEARCHED)
+    if unknown:
+        sys.exit(f"tune.py: --freeze names fields that are not searched: {sorted(unknown)}")
+    names = [n for n in SEARCHED if n not in frozen]
     for it in range(1, args.iterations + 1):
         cand = dict(best)
         for name in rng.sample(names, rng.choice([1, 1, 2, 3])):
