@@ -26,4 +26,13 @@ if(TARGET embody-eval)
   target_compile_definitions(eval_accuracy_test PRIVATE
     EMBODY_MOCAP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../data/mocap")
   gtest_discover_tests(eval_accuracy_test DISCOVERY_TIMEOUT 60)
+
+  # tools/eval/tune.py (the parameter search of docs/solver.md item 14), three iterations.
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME tools.tune_search
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tune_test.py
+                     $<TARGET_FILE:embody-eval>)
+    set_tests_properties(tools.tune_search PROPERTIES TIMEOUT 120)
+  endif()
 endif()
