@@ -18,6 +18,15 @@ using detail::WriteStream;
 constexpr double kSqrtHalf =
     0.70710678118654752440;  // largest magnitude of a non-largest component
 
+// floor(x) for finite |x| < 2^52, equal to std::floor for every such x except that -0.0 gives
+// +0.0 (every caller adds or converts to an integer, where the two are the same). The baseline
+// x86-64 ISA has no rounding instruction, so std::floor is a libm call: 66 of them per avatar in
+// a frame. All callers stay far inside the range (at most ±32,000.5).
+inline double floor_small(double x) noexcept {
+  const double t = static_cast<double>(static_cast<std::int64_t>(x));
+  return t > x ? t - 1.0 : t;
+}
+
 // ---- Checks shared by encode and decode ----
 
 bool finite(float v) noexcept {
@@ -156,7 +165,7 @@ void serialize_avatar(S& s, WireAvatar& a) {
 }
 
 std::int16_t quantize_mm(float v) noexcept {
-  const double mm = std::floor(static_cast<double>(v) * 1000.0 + 0.5);
+  const double mm = floor_small(static_cast<double>(v) * 1000.0 + 0.5);
   return static_cast<std::int16_t>(mm);  // range checked by check_position before
 }
 float dequantize_mm(std::int16_t mm) noexcept {
@@ -194,7 +203,7 @@ EncodeError to_wire(const AvatarState& a, WireAvatar& w) noexcept {
       if (!finite(p))
         return EncodeError::kInvalidValue;
       const double c = p < 0.f ? 0.0 : (p > 1.f ? 1.0 : static_cast<double>(p));
-      w.progress[i] = static_cast<std::uint8_t>(std::floor(c * 255.0 + 0.5));
+      w.progress[i] = static_cast<std::uint8_t>(floor_small(c * 255.0 + 0.5));
     }
   }
   if (a.debug) {
@@ -256,23 +265,41 @@ DecodeError from_wire(const WireAvatar& w, AvatarState& a) noexcept {
 
 // ---- Rotations: smallest three ----
 
+// The rule (protocol.md; the TypeScript and Python codecs do the same): c_i = q_i / ‖q‖ in double,
+// largest = first index of the largest |c_i|, sign of that component, and each other component
+// coded as floor(sign · c_i · 255 / (1/√2) + 0.5) + 255, clamped to [0, 510].
+//
+// Computed here with one division per quaternion instead of seven, giving the same bytes:
+//  - The largest component is chosen on the raw float components: distinct floats differ by at
+//    least 2^-24 relatively, far more than one rounding of the division by the common norm, so
+//    |q_i| > |q_j| exactly when |q_i/‖q‖| > |q_j/‖q‖| in double, and ties stay ties.
+//  - sign · q_i · (255 / (1/√2) / ‖q‖) and the rule's sign · (q_i / ‖q‖) · 255 / (1/√2) are each a
+//    few roundings (< 4 · 2^-53 relative) from the same real number of magnitude ≤ 361, so they
+//    differ by < 1e-12. Their floor (after + 0.5) can only differ when the value lies within that
+//    distance of an integer; then the rule's own expression is evaluated.
 std::uint32_t quantize_rotation(const Quat& q) noexcept {
-  double c[4] = {q.x, q.y, q.z, q.w};
+  const double c[4] = {q.x, q.y, q.z, q.w};
   const double norm = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3]);
   std::uint32_t largest = 0;
-  for (std::uint32_t i = 0; i < 4; ++i) {
-    c[i] = c[i] / norm;
+  for (std::uint32_t i = 1; i < 4; ++i) {
     if (std::fabs(c[i]) > std::fabs(c[largest]))
       largest = i;
   }
   const double sign = c[largest] < 0.0 ? -1.0 : 1.0;
+  constexpr double kScale = 255.0 / kSqrtHalf;
+  const double k = kScale / norm;
   std::uint32_t code = largest << (3 * kRotationComponentBits);
   unsigned shift = 2 * kRotationComponentBits;
   for (std::uint32_t i = 0; i < 4; ++i) {
     if (i == largest)
       continue;
-    const double scaled = sign * c[i] * 255.0 / kSqrtHalf;
-    double v = std::floor(scaled + 0.5) + 255.0;
+    const double y = sign * c[i] * k + 0.5;
+    double v = floor_small(y);
+    if (y - v < 1e-9 || y - v > 1.0 - 1e-9) {  // near a rounding edge: the rule, literally
+      const double scaled = sign * (c[i] / norm) * 255.0 / kSqrtHalf;
+      v = floor_small(scaled + 0.5);
+    }
+    v += 255.0;
     if (v < 0.0)
       v = 0.0;
     if (v > static_cast<double>(kRotationCodeMax))

@@ -20,13 +20,25 @@ class WriteStream {
 
   explicit WriteStream(std::span<std::uint8_t> out) noexcept : out_(out) {}
 
+  // Writes the low `count` bits of value (count <= 64). Whole bytes at a time through a 64-bit
+  // accumulator: the bytes are those of writing bit by bit, at a tenth of the cost (a frame has
+  // 22 rotations of 29 bits per avatar).
   void bits(std::uint64_t value, unsigned count) noexcept {
-    for (unsigned i = 0; i < count; ++i) {
-      if ((value >> i) & 1u)
-        accumulator_ |= static_cast<std::uint8_t>(1u << bit_);
-      if (++bit_ == 8)
-        flush_byte();
+    while (count > 32) {  // keeps bit_ + count below 64 in the accumulator
+      bits(value & 0xFFFFFFFFull, 32);
+      value >>= 32;
+      count -= 32;
     }
+    const std::uint64_t mask = count == 0 ? 0 : (~std::uint64_t{0} >> (64 - count));
+    std::uint64_t acc = accumulator_ | ((value & mask) << bit_);
+    unsigned held = bit_ + count;
+    while (held >= 8) {
+      put(static_cast<std::uint8_t>(acc));
+      acc >>= 8;
+      held -= 8;
+    }
+    accumulator_ = static_cast<std::uint8_t>(acc);
+    bit_ = held;
   }
   // Pads the bit stream with zero bits up to the next byte.
   void align() noexcept {
@@ -95,16 +107,20 @@ class ReadStream {
 
   explicit ReadStream(std::span<const std::uint8_t> in) noexcept : in_(in) {}
 
+  // Reads `count` bits (count <= 64), up to a byte at a time; a byte is fetched only when its
+  // first bit is needed, exactly as reading bit by bit would (same kTruncated behaviour).
   std::uint64_t bits(unsigned count) noexcept {
     std::uint64_t value = 0;
-    for (unsigned i = 0; i < count; ++i) {
-      if (bit_ == 0) {
+    unsigned got = 0;
+    while (got < count) {
+      if (bit_ == 0)
         current_ = get();
-      }
-      if ((current_ >> bit_) & 1u)
-        value |= (std::uint64_t{1} << i);
-      if (++bit_ == 8)
-        bit_ = 0;
+      const unsigned room = 8 - bit_;
+      const unsigned n = count - got < room ? count - got : room;
+      const std::uint64_t chunk = (static_cast<unsigned>(current_) >> bit_) & ((1u << n) - 1u);
+      value |= chunk << got;
+      got += n;
+      bit_ = (bit_ + n) & 7u;
     }
     return value;
   }

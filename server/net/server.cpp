@@ -1,19 +1,26 @@
 // Listener, HTTP sessions and WebSocket sessions (Beast). The Beast examples' structure
-// (listener / http_session / websocket_session / shared state, a strand per connection,
-// shared_from_this lifetimes, one async_write in flight), plus what they lack: a bounded outgoing
-// queue, read_message_max, handshake / idle / stall / join timeouts, Origin and token checks.
+// (listener / http_session / websocket_session / shared state, shared_from_this lifetimes, one
+// async_write in flight), plus what they lack: a bounded outgoing queue, read_message_max,
+// handshake / idle / stall / join timeouts, Origin and token checks.
+//
+// Threads: one io_context per network thread (--io-threads), each run by exactly one thread. A
+// connection is pinned to one context for its life, so its handlers never run concurrently and
+// need no strand; the I/O objects use the context's concrete executor (no type-erased executor
+// per handler). The tick hands each room's frame over with one post per network thread that has
+// members of that room (RoomFanout), not one per member.
 #include "net/server.h"
 
+#include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/ssl.hpp>
 #include <boost/asio/steady_timer.hpp>
-#include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/ssl.hpp>
 #include <boost/beast/websocket.hpp>
 #include <boost/beast/websocket/ssl.hpp>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -42,8 +49,14 @@ namespace http = beast::http;
 namespace websocket = beast::websocket;
 namespace ssl = net::ssl;
 using tcp = net::ip::tcp;
-using PlainStream = beast::tcp_stream;
-using TlsStream = beast::ssl_stream<beast::tcp_stream>;
+using IoExecutor = net::io_context::executor_type;
+using Socket = net::basic_stream_socket<tcp, IoExecutor>;
+// HTTP (and the TLS layer) keep Beast's stream for its timeouts; a plain WebSocket runs on the
+// bare socket (its own timer does the timeouts), which saves a wrapper per read and write.
+using PlainStream = beast::basic_stream<tcp, IoExecutor, beast::unlimited_rate_policy>;
+using TlsStream = beast::ssl_stream<PlainStream>;
+using Timer = net::basic_waitable_timer<std::chrono::steady_clock,
+                                        net::wait_traits<std::chrono::steady_clock>, IoExecutor>;
 using SteadyClock = std::chrono::steady_clock;
 
 constexpr std::string_view kEchoPath = "/conformance/echo";
@@ -118,6 +131,42 @@ class SessionBase {
   virtual void shutdown_close() = 0;  // any thread: close with 1001
 };
 
+/// What the room fan-out needs of a member: which network thread owns it, and a way to queue a
+/// frame when already running there.
+class NetMember : public MemberSink {
+ public:
+  explicit NetMember(std::size_t io_index) : io_index_(io_index) {}
+  std::size_t io_index() const { return io_index_; }
+  /// On the member's own network thread only.
+  virtual void queue_frame_here(const SharedBytes& frame) = 0;
+
+ private:
+  const std::size_t io_index_;
+};
+
+/// The WebSocket of an avatar session: the bare socket for plain connections, TLS over Beast's
+/// stream otherwise.
+template <class HttpStream>
+using AvatarStream =
+    std::conditional_t<std::is_same_v<HttpStream, PlainStream>, Socket, HttpStream>;
+
+template <class Ws>
+Socket& socket_of(Ws& ws) {
+  auto& lowest = beast::get_lowest_layer(ws);
+  if constexpr (std::is_same_v<std::decay_t<decltype(lowest)>, Socket>) {
+    return lowest;
+  } else {
+    return lowest.socket();
+  }
+}
+
+std::vector<std::unique_ptr<net::io_context>> make_contexts(int n) {
+  std::vector<std::unique_ptr<net::io_context>> out;
+  for (int i = 0; i < std::max(1, n); ++i)
+    out.push_back(std::make_unique<net::io_context>(1));  // exactly one thread runs each
+  return out;
+}
+
 }  // namespace
 
 struct NetServer::Impl {
@@ -134,10 +183,22 @@ struct NetServer::Impl {
   std::atomic<bool> shutting_down{false};
   SteadyClock::time_point shutdown_began{};
   std::optional<ssl::context> tls;
-  net::io_context ioc;
+  // One context per network thread; io[0] also runs the acceptor, the signals and the shutdown.
+  std::vector<std::unique_ptr<net::io_context>> io;
+  std::vector<net::executor_work_guard<IoExecutor>> io_work;  // keeps idle threads running
+  net::io_context& ioc;
+  std::size_t next_io = 0;  // round-robin for new connections (accept handler, io[0] only)
   tcp::acceptor acceptor{ioc};
   net::signal_set signals{ioc, SIGINT, SIGTERM};
   net::steady_timer shutdown_timer{ioc};
+
+  // The hub's frame hand-off: one post per (room, network thread with members of the room); the
+  // handler queues the frame on each of that thread's members in room order.
+  struct RoomFanout final : FrameFanout {
+    explicit RoomFanout(Impl& i) : impl(i) {}
+    void deliver(std::shared_ptr<const RoomFrame> room) override;
+    Impl& impl;
+  } fanout{*this};
 
   Impl(const Config& c, Hub& h, Metrics& m)
       : config(c),
@@ -145,7 +206,17 @@ struct NetServer::Impl {
         metrics(m),
         tokens(c.token_secret),
         files(c.web_root),
-        ioc(c.io_threads) {}
+        io(make_contexts(c.io_threads)),
+        ioc(*io.front()) {
+    for (auto& context : io)
+      io_work.push_back(net::make_work_guard(context->get_executor()));
+  }
+
+  void stop_all() {
+    io_work.clear();
+    for (auto& context : io)
+      context->stop();
+  }
 
   std::uint64_t add_session(std::weak_ptr<SessionBase> s) {
     std::lock_guard lock(sessions_mutex);
@@ -183,13 +254,14 @@ using Impl = NetServer::Impl;
 // ---- WebSocket: the avatar endpoint ---------------------------------------------------------
 
 template <class Stream>
-class AvatarSession : public MemberSink,
+class AvatarSession : public NetMember,
                       public SessionBase,
                       public std::enable_shared_from_this<AvatarSession<Stream>> {
  public:
-  AvatarSession(Stream&& stream, Impl& impl, std::string query_token, std::string peer,
-                bool select_subprotocol)
-      : ws_(std::move(stream)),
+  AvatarSession(Stream&& stream, std::size_t io_index, Impl& impl, std::string query_token,
+                std::string peer, bool select_subprotocol)
+      : NetMember(io_index),
+        ws_(std::move(stream)),
         impl_(impl),
         guard_(make_limits(impl.config)),
         watch_timer_(ws_.get_executor()),
@@ -204,10 +276,13 @@ class AvatarSession : public MemberSink,
   void run(http::request<Body, http::basic_fields<Allocator>> req) {
     ws_.read_message_max(impl_.config.read_message_max);
     ws_.auto_fragment(false);
+    // No Beast idle timeout: it re-arms a timer on every read (a cancel, an aborted handler and a
+    // new wait per pose), and on_watch already closes silent connections, joined or not (4005,
+    // 4902), once a second. The handshake timeout also bounds the closing handshake.
     websocket::stream_base::timeout timeout{};
     timeout.handshake_timeout = std::chrono::seconds(impl_.config.handshake_timeout_s);
-    timeout.idle_timeout = std::chrono::seconds(impl_.config.idle_timeout_s);
-    timeout.keep_alive_pings = true;
+    timeout.idle_timeout = websocket::stream_base::none();
+    timeout.keep_alive_pings = false;
     ws_.set_option(timeout);
     const bool select = select_subprotocol_;
     ws_.set_option(websocket::stream_base::decorator([select](websocket::response_type& res) {
@@ -215,12 +290,14 @@ class AvatarSession : public MemberSink,
       if (select)
         res.set(http::field::sec_websocket_protocol, proto::kSubprotocol);
     }));
-    beast::get_lowest_layer(ws_).expires_never();
+    if constexpr (!std::is_same_v<Stream, Socket>)
+      beast::get_lowest_layer(ws_).expires_never();
     ws_.async_accept(
         req, beast::bind_front_handler(&AvatarSession::on_accept, this->shared_from_this()));
   }
 
-  // MemberSink (tick thread): post to the strand and return at once.
+  // MemberSink (tick thread): post to the connection's thread and return at once. Frames
+  // normally come through the room fan-out (queue_frame_here) instead.
   void send_frame(const SharedBytes& frame) override {
     net::post(ws_.get_executor(),
               [self = this->shared_from_this(), frame] { self->queue_frame(frame); });
@@ -229,6 +306,7 @@ class AvatarSession : public MemberSink,
     net::post(ws_.get_executor(),
               [self = this->shared_from_this(), text] { self->queue_control(text); });
   }
+  void queue_frame_here(const SharedBytes& frame) override { queue_frame(frame); }
   void shutdown_close() override {
     net::post(ws_.get_executor(),
               [self = this->shared_from_this()] { self->close(1001, "server shutting down"); });
@@ -579,8 +657,8 @@ class AvatarSession : public MemberSink,
     close_timer_.async_wait([self = this->shared_from_this()](beast::error_code e) {
       if (!e) {
         beast::error_code ignored;
-        beast::get_lowest_layer(self->ws_).socket().shutdown(tcp::socket::shutdown_both, ignored);
-        beast::get_lowest_layer(self->ws_).close();
+        socket_of(self->ws_).shutdown(tcp::socket::shutdown_both, ignored);
+        socket_of(self->ws_).close(ignored);
       }
     });
     websocket::close_reason cr(static_cast<websocket::close_code>(code),
@@ -620,8 +698,8 @@ class AvatarSession : public MemberSink,
   Impl& impl_;
   PoseGuard guard_;
   beast::flat_buffer rbuf_;
-  net::steady_timer watch_timer_;
-  net::steady_timer close_timer_;
+  Timer watch_timer_;
+  Timer close_timer_;
   std::string query_token_;
   std::string peer_;
   bool select_subprotocol_;
@@ -689,8 +767,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
  public:
   static constexpr bool kTls = !std::is_same_v<Stream, PlainStream>;
 
-  HttpSession(Stream&& stream, Impl& impl, std::string peer)
-      : stream_(std::move(stream)), impl_(impl), peer_(std::move(peer)) {}
+  HttpSession(Stream&& stream, std::size_t io_index, Impl& impl, std::string peer)
+      : stream_(std::move(stream)), io_index_(io_index), impl_(impl), peer_(std::move(peer)) {}
 
   void run() {
     if constexpr (kTls) {
@@ -789,9 +867,16 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
         return;
       }
       beast::get_lowest_layer(stream_).expires_never();
-      std::make_shared<AvatarSession<Stream>>(std::move(stream_), impl_, std::move(token), peer_,
-                                              select)
-          ->run(std::move(req));
+      using Ws = AvatarStream<Stream>;
+      if constexpr (std::is_same_v<Ws, Socket>) {
+        std::make_shared<AvatarSession<Ws>>(stream_.release_socket(), io_index_, impl_,
+                                            std::move(token), peer_, select)
+            ->run(std::move(req));
+      } else {
+        std::make_shared<AvatarSession<Ws>>(std::move(stream_), io_index_, impl_, std::move(token),
+                                            peer_, select)
+            ->run(std::move(req));
+      }
       return;
     }
     beast::get_lowest_layer(stream_).expires_never();
@@ -880,6 +965,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
   }
 
   Stream stream_;
+  const std::size_t io_index_;
   Impl& impl_;
   std::string peer_;
   beast::flat_buffer buffer_;
@@ -891,8 +977,38 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
 
 // ---- Listener and lifecycle ----------------------------------------------------------------
 
+void NetServer::Impl::RoomFanout::deliver(std::shared_ptr<const RoomFrame> room) {
+  // Which network thread owns each member (at most 8 threads, config.cpp; at most
+  // kMaxAvatarsPerFrame members). Sinks in the server are all AvatarSessions; anything else still
+  // gets its frame through send_frame.
+  constexpr std::uint8_t kNotNet = 0xFF;
+  std::array<std::uint8_t, proto::kMaxAvatarsPerFrame> lane{};
+  unsigned threads = 0;
+  const std::size_t n = std::min(room->members.size(), lane.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (auto* member = dynamic_cast<NetMember*>(room->members[i].get())) {
+      lane[i] = static_cast<std::uint8_t>(member->io_index());
+      threads |= 1u << member->io_index();
+    } else {
+      lane[i] = kNotNet;
+      room->members[i]->send_frame(room->frame);
+    }
+  }
+  for (std::size_t t = 0; threads != 0; ++t, threads >>= 1) {
+    if ((threads & 1u) == 0)
+      continue;
+    net::post(*impl.io[t], [room, t, lane, n] {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (lane[i] == t)  // a NetMember (checked above) owned by this thread
+          static_cast<NetMember*>(room->members[i].get())->queue_frame_here(room->frame);
+      }
+    });
+  }
+}
+
 void NetServer::Impl::do_accept() {
-  acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
+  const std::size_t index = next_io++ % io.size();
+  acceptor.async_accept(*io[index], [this, index](beast::error_code ec, Socket socket) {
     if (ec) {
       if (ec == net::error::operation_aborted || !acceptor.is_open())
         return;
@@ -906,15 +1022,19 @@ void NetServer::Impl::do_accept() {
         auto ep = socket.remote_endpoint(ignored);
         peer = ep.address().to_string() + ":" + std::to_string(ep.port());
       }
-      if (tls) {
-        std::make_shared<HttpSession<TlsStream>>(TlsStream(PlainStream(std::move(socket)), *tls),
-                                                 *this, std::move(peer))
-            ->run();
-      } else {
-        std::make_shared<HttpSession<PlainStream>>(PlainStream(std::move(socket)), *this,
-                                                   std::move(peer))
-            ->run();
-      }
+      // Start the session on its own thread: from here on only that thread touches it.
+      net::post(socket.get_executor(), [this, index, peer = std::move(peer),
+                                        socket = std::move(socket)]() mutable {
+        if (tls) {
+          std::make_shared<HttpSession<TlsStream>>(TlsStream(PlainStream(std::move(socket)), *tls),
+                                                   index, *this, std::move(peer))
+              ->run();
+        } else {
+          std::make_shared<HttpSession<PlainStream>>(PlainStream(std::move(socket)), index, *this,
+                                                     std::move(peer))
+              ->run();
+        }
+      });
     }
     if (!shutting_down)
       do_accept();
@@ -946,7 +1066,7 @@ void NetServer::Impl::poll_shutdown() {
   const bool all_closed = session_count() == 0;
   if (all_closed || SteadyClock::now() - shutdown_began > std::chrono::milliseconds(2000)) {
     Log(LogLevel::kInfo, "shutdown_network_done").kv("sessions_left", session_count());
-    ioc.stop();
+    stop_all();
     return;
   }
   shutdown_timer.expires_after(std::chrono::milliseconds(20));
@@ -957,9 +1077,13 @@ void NetServer::Impl::poll_shutdown() {
 }
 
 NetServer::NetServer(const Config& config, Hub& hub, Metrics& metrics)
-    : impl_(std::make_unique<Impl>(config, hub, metrics)) {}
+    : impl_(std::make_unique<Impl>(config, hub, metrics)) {
+  hub.set_frame_fanout(&impl_->fanout);
+}
 
-NetServer::~NetServer() = default;
+NetServer::~NetServer() {
+  impl_->hub.set_frame_fanout(nullptr);  // the hub is stopped by now (server.h)
+}
 
 void NetServer::listen() {
   Impl& s = *impl_;
@@ -1012,8 +1136,8 @@ void NetServer::run() {
   });
   s.do_accept();
   std::vector<std::thread> extra;
-  for (int i = 1; i < s.config.io_threads; ++i)
-    extra.emplace_back([&s] { s.ioc.run(); });
+  for (std::size_t i = 1; i < s.io.size(); ++i)
+    extra.emplace_back([&s, i] { s.io[i]->run(); });
   s.ioc.run();
   for (auto& t : extra)
     t.join();

@@ -1,7 +1,8 @@
 // The network layer: one port for HTTP (/healthz, /readyz, /metrics, /v1/rooms, static files)
 // and WebSocket (proto::kEndpointPath, subprotocol proto::kSubprotocol), plain or TLS.
-// Sessions live by shared_from_this, run on a strand each, keep one write in flight and a bounded
-// outgoing queue. Only this part includes Beast; the simulation (server/sim) never does.
+// Sessions live by shared_from_this, are pinned to one network thread each (one io_context per
+// thread, no strands), keep one write in flight and a bounded outgoing queue. Only this part
+// includes Beast; the simulation (server/sim) never does.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +17,8 @@ namespace embody::server {
 
 class NetServer {
  public:
+  /// Installs the network layer's frame fan-out on `hub` (Hub::set_frame_fanout): construct
+  /// before hub.start(), destroy after hub.stop().
   NetServer(const Config& config, Hub& hub, Metrics& metrics);
   ~NetServer();
   NetServer(const NetServer&) = delete;

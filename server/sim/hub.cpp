@@ -298,6 +298,10 @@ void Hub::set_pre_tick(std::function<void(std::uint64_t, double)> hook) {
   pre_tick_ = std::move(hook);
 }
 
+void Hub::set_frame_fanout(FrameFanout* fanout) {
+  fanout_ = fanout;
+}
+
 void Hub::set_frame_observer(
     std::function<void(const std::string&, std::uint64_t, const SharedBytes&)> fn) {
   frame_observer_ = std::move(fn);
@@ -627,12 +631,25 @@ void Hub::solve_room(Room& room, std::uint64_t tick) {
   room.solve_s = std::chrono::duration<double>(Clock::now() - begin).count();
   // Hand-off right away (on this worker): control messages produced by the solve (calibrations)
   // first, then the room's one frame buffer to every member. Sinks only post to their strands, so
-  // a room's members get their frame without waiting for the other rooms' solves.
+  // a room's members get their frame without waiting for the other rooms' solves. With a fan-out
+  // (the network layer's), the whole room is one hand-off.
   for (auto& [id, text] : room.updates)
     broadcast(room, text, nullptr);
   room.updates.clear();
   if (!room.frame)
     return;
+  if (fanout_ != nullptr) {
+    auto out = std::make_shared<RoomFrame>();
+    out->frame = room.frame;
+    out->members.reserve(room.avatars.size());
+    for (auto& a : room.avatars) {
+      if (auto sink = a->sink.lock())
+        out->members.push_back(std::move(sink));
+    }
+    if (!out->members.empty())
+      fanout_->deliver(std::move(out));
+    return;
+  }
   for (auto& a : room.avatars) {
     if (auto sink = a->sink.lock())
       sink->send_frame(room.frame);

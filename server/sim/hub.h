@@ -28,8 +28,8 @@ namespace embody::server {
 using SharedBytes = std::shared_ptr<const std::vector<std::uint8_t>>;
 using SharedText = std::shared_ptr<const std::string>;
 
-/// The network side of one member. Called on the tick thread: implementations must not block
-/// (post to the connection's strand and return).
+/// The network side of one member. Called on the tick thread or a solve worker: implementations
+/// must not block (post to the connection's network thread and return).
 class MemberSink {
  public:
   virtual ~MemberSink() = default;
@@ -38,6 +38,24 @@ class MemberSink {
   virtual void send_frame(const SharedBytes& frame) = 0;
   /// A JSON control message (welcome, avatar_joined, ...). Never dropped.
   virtual void send_control(const SharedText& text) = 0;
+};
+
+/// One room's frame of one tick and the members it goes to (their sinks, alive when the frame was
+/// built, in room order). Immutable once handed to a FrameFanout; shared by every thread that
+/// delivers it.
+struct RoomFrame {
+  SharedBytes frame;
+  std::vector<std::shared_ptr<MemberSink>> members;
+};
+
+/// Delivers each room's frame to its members in one step per room. Without one, the hub calls
+/// every member's MemberSink::send_frame itself. The network layer installs one so that a room
+/// costs it one cross-thread post per tick instead of one per member (docs/performance.md).
+/// Called once per room per tick on the tick thread or a solve worker: must not block.
+class FrameFanout {
+ public:
+  virtual ~FrameFanout() = default;
+  virtual void deliver(std::shared_ptr<const RoomFrame> room) = 0;
 };
 
 /// One avatar's input mailbox: the latest accepted pose, written by its connection, taken by the
@@ -118,6 +136,9 @@ class Hub {
   // ---- Tick thread hooks (set before start) ----
   /// Runs at the start of every tick, before inputs are taken (the demo bots post here).
   void set_pre_tick(std::function<void(std::uint64_t tick, double time_s)> hook);
+  /// Hands every room's frame to `fanout` instead of calling each member's send_frame. Must
+  /// outlive the tick (stop() first); nullptr restores per-member delivery.
+  void set_frame_fanout(FrameFanout* fanout);
   /// Sees every frame built (replay verification, tests).
   void set_frame_observer(
       std::function<void(const std::string& room, std::uint64_t tick, const SharedBytes&)> fn);
@@ -168,6 +189,7 @@ class Hub {
   std::function<void(std::uint64_t, double)> pre_tick_;
   std::function<void(const std::string&, std::uint64_t, const SharedBytes&)> frame_observer_;
   std::unique_ptr<Workers> workers_;
+  FrameFanout* fanout_ = nullptr;
 
   std::atomic<bool> running_{false};
   std::atomic<bool> stop_requested_{false};

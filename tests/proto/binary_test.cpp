@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -191,6 +192,194 @@ TEST(RotationQuantisation, WorstCaseErrorIsBelowTheDocumentedBound) {
       "[ rotation err ] smallest-three 2+3x9 bits: mean %.4f deg (random), worst %.4f deg\n",
       sum / kRandom, worst);
   EXPECT_LT(worst, 0.56);
+}
+
+// The encoder packs bits a byte at a time and rounds without libm; these are the layout and the
+// rounding rules of docs/protocol.md written the slow, literal way (std::floor, bit by bit). The
+// two must give identical bytes for every input, including negative zeros, exact halves, values
+// at the clamps and every foot / progress / debug combination.
+std::uint32_t reference_rotation_code(const Quat& q) {
+  double c[4] = {q.x, q.y, q.z, q.w};
+  const double norm = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3]);
+  int largest = 0;
+  for (int i = 0; i < 4; ++i) {
+    c[i] = c[i] / norm;
+    if (std::fabs(c[i]) > std::fabs(c[largest]))
+      largest = i;
+  }
+  const double sign = c[largest] < 0.0 ? -1.0 : 1.0;
+  std::uint32_t code = static_cast<std::uint32_t>(largest) << 27;
+  int shift = 18;
+  for (int i = 0; i < 4; ++i) {
+    if (i == largest)
+      continue;
+    double v = std::floor(sign * c[i] * 255.0 / 0.70710678118654752440 + 0.5) + 255.0;
+    v = std::fmin(510.0, std::fmax(0.0, v));
+    code |= static_cast<std::uint32_t>(v) << shift;
+    shift -= 9;
+  }
+  return code;
+}
+
+Bytes reference_frame(std::uint32_t tick, double time_s, const std::vector<AvatarState>& avatars) {
+  Bytes out;
+  auto le = [&](std::uint64_t v, int n) {
+    for (int i = 0; i < n; ++i)
+      out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+  };
+  auto mm = [](float v) {
+    return static_cast<std::uint16_t>(
+        static_cast<std::int16_t>(std::floor(static_cast<double>(v) * 1000.0 + 0.5)));
+  };
+  le(1, 1);
+  le(2, 1);
+  le(avatars.size(), 2);
+  le(tick, 4);
+  double t = time_s;
+  std::uint64_t tb;
+  std::memcpy(&tb, &t, 8);
+  le(tb, 8);
+  for (const AvatarState& a : avatars) {
+    le(a.avatar_id, 2);
+    le(a.last_seq, 4);
+    unsigned flags = static_cast<unsigned>(a.feet[0]) | (static_cast<unsigned>(a.feet[1]) << 2);
+    if (a.step_progress)
+      flags |= 16;
+    if (a.debug)
+      flags |= 32;
+    le(flags, 1);
+    le(mm(a.root_position_ws.x), 2);
+    le(mm(a.root_position_ws.y), 2);
+    le(mm(a.root_position_ws.z), 2);
+    std::vector<int> bits;
+    for (const Quat& q : a.rotations_ls) {
+      const std::uint32_t code = reference_rotation_code(q);
+      for (int b = 0; b < 29; ++b)
+        bits.push_back((code >> b) & 1);
+    }
+    while (bits.size() % 8)
+      bits.push_back(0);
+    for (std::size_t i = 0; i < bits.size(); i += 8) {
+      unsigned byte = 0;
+      for (int b = 0; b < 8; ++b)
+        byte |= static_cast<unsigned>(bits[i + b]) << b;
+      out.push_back(static_cast<std::uint8_t>(byte));
+    }
+    if (a.step_progress) {
+      for (float p : *a.step_progress) {
+        const double c = p < 0.f ? 0.0 : (p > 1.f ? 1.0 : static_cast<double>(p));
+        le(static_cast<std::uint8_t>(std::floor(c * 255.0 + 0.5)), 1);
+      }
+    }
+    if (a.debug) {
+      for (const Vec3* v : {&a.debug->com_ws, &a.debug->cop_ws}) {
+        le(mm(v->x), 2);
+        le(mm(v->y), 2);
+        le(mm(v->z), 2);
+      }
+    }
+  }
+  return out;
+}
+
+// quantize_rotation takes shortcuts (one division, the largest component picked on the raw
+// floats); its codes must be the rule's for every quaternion, above all those whose scaled
+// components land exactly on, or a rounding away from, a code boundary.
+TEST(RotationQuantisation, CodesEqualTheLiteralRuleIncludingRoundingEdges) {
+  std::mt19937_64 rng(20261213);
+  std::uniform_int_distribution<int> code(-255, 255);
+  std::uniform_int_distribution<int> nudge(-3, 3);
+  const double step = 0.70710678118654752440 / 255.0;
+  std::size_t checked = 0;
+  auto check = [&](const Quat& q) {
+    ASSERT_EQ(quantize_rotation(q), reference_rotation_code(q))
+        << q.x << " " << q.y << " " << q.z << " " << q.w;
+    ++checked;
+  };
+  for (int i = 0; i < 300000; ++i) {
+    const Quat r = random_unit_quat(rng);
+    check(r);
+    check({-r.x, -r.y, -r.z, -r.w});
+    check({r.x * 3.f, r.y * 3.f, r.z * 3.f, r.w * 3.f});  // not normalised
+    // Components half-way between two codes (the floor(x + 0.5) edge), nudged by a few float
+    // ulps either side, with the fourth component the largest.
+    float c[3];
+    for (float& v : c) {
+      v = static_cast<float>((code(rng) + 0.5) * step);
+      for (int k = nudge(rng); k != 0; k += k > 0 ? -1 : 1)
+        v = std::nextafter(v, k > 0 ? 1.f : -1.f);
+    }
+    const double s = double{c[0]} * c[0] + double{c[1]} * c[1] + double{c[2]} * c[2];
+    if (s >= 1.0)
+      continue;
+    const float w = static_cast<float>(std::sqrt(1.0 - s));
+    check({c[0], c[1], c[2], w});
+    check({w, c[0], -c[1], c[2]});
+    check({c[0], -w, c[1], c[2]});
+  }
+  // Ties for the largest component: the first index wins, whatever the signs.
+  for (const Quat& q : {Quat{0.5f, 0.5f, 0.5f, 0.5f}, Quat{-0.5f, 0.5f, -0.5f, 0.5f},
+                        Quat{0.f, 0.70710677f, -0.70710677f, 0.f}, Quat{-1.f, 0.f, 0.f, -0.f},
+                        Quat{1e-30f, -1e-30f, 1e-30f, 1e-30f}, Quat{3e38f, 3e38f, -1.f, 0.f}}) {
+    check(q);
+  }
+  std::printf("[ rotation codes ] %zu quaternions equal to the literal rule\n", checked);
+}
+
+TEST(BinaryFrame, EncoderBytesEqualTheLiteralReferenceEncoding) {
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<float> pos(-32.f, 32.f), unit(-0.2f, 1.2f);
+  std::uniform_int_distribution<int> pick(0, 9);
+  const float specials[] = {-0.f, 0.f, 0.0005f, -0.0005f, 0.0015f, -0.0025f, 32.f, -32.f};
+  for (int frame = 0; frame < 400; ++frame) {
+    std::vector<AvatarState> avatars(1 + frame % kMaxAvatarsPerFrame);
+    for (std::size_t i = 0; i < avatars.size(); ++i) {
+      AvatarState& a = avatars[i];
+      a.avatar_id = static_cast<std::uint16_t>(1 + i + frame);
+      a.last_seq = static_cast<std::uint32_t>(rng());
+      auto coord = [&] { return pick(rng) < 3 ? specials[pick(rng) % 8] : pos(rng); };
+      a.root_position_ws = {coord(), coord(), coord()};
+      for (auto& q : a.rotations_ls) {
+        q = random_unit_quat(rng);
+        switch (pick(rng)) {
+          case 0:  // negative zeros, exact halves and axis rotations hit the rounding edges
+            q = {-0.f, 0.5f, -0.5f, 0.70710677f};
+            break;
+          case 1:
+            q = {0.f, -0.f, -1.f, 0.f};
+            break;
+          case 2:  // not normalised: the encoder normalises
+            q = {q.x * 3.f, q.y * 3.f, q.z * 3.f, q.w * 3.f};
+            break;
+          default:
+            break;
+        }
+      }
+      a.feet = {static_cast<FootState>(pick(rng) % 3), static_cast<FootState>(pick(rng) % 3)};
+      if (pick(rng) < 5)
+        a.step_progress = std::array<float, 2>{unit(rng), pick(rng) < 2 ? -0.f : unit(rng)};
+      if (pick(rng) < 2)
+        a.debug = BalanceDebug{{coord(), coord(), coord()}, {coord(), coord(), coord()}};
+    }
+    const std::uint32_t tick = static_cast<std::uint32_t>(rng());
+    const double time_s = tick / 60.0;
+    Bytes b(measure_frame(avatars));
+    const EncodeResult r = encode_frame({tick, time_s}, avatars, b);
+    ASSERT_TRUE(r.ok());
+    ASSERT_EQ(b, reference_frame(tick, time_s, avatars)) << "frame " << frame;
+    Frame decoded;
+    ASSERT_EQ(decode_frame(b, decoded), DecodeError::kNone);
+    ASSERT_EQ(decoded.avatars.size(), avatars.size());
+    for (std::size_t i = 0; i < avatars.size(); ++i) {
+      for (std::size_t j = 0; j < kJointCount; ++j) {
+        Quat back;
+        ASSERT_EQ(dequantize_rotation(quantize_rotation(avatars[i].rotations_ls[j]), back),
+                  DecodeError::kNone);
+        EXPECT_EQ(decoded.avatars[i].rotations_ls[j].x, back.x);
+        EXPECT_EQ(decoded.avatars[i].rotations_ls[j].w, back.w);
+      }
+    }
+  }
 }
 
 TEST(RotationQuantisation, IdentityAndAxisRotationsAreExact) {

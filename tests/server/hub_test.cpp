@@ -6,6 +6,9 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
 
 #include "embody/proto/binary.h"
 #include "embody/proto/text.h"
@@ -103,6 +106,98 @@ TEST(Hub, EveryMemberOfARoomGetsTheSameFrameBuffer) {
   ASSERT_EQ(a->frames.size(), 1u);
   ASSERT_EQ(b->frames.size(), 1u);
   EXPECT_EQ(a->frames[0].get(), b->frames[0].get());  // one encode, one buffer
+}
+
+// A fan-out (the network layer's) gets each room's frame once per tick with exactly that room's
+// live members, in room order; members' own send_frame is then never called.
+struct RecordingFanout : FrameFanout {
+  std::mutex mutex;
+  std::vector<std::shared_ptr<const RoomFrame>> rooms;
+  void deliver(std::shared_ptr<const RoomFrame> room) override {
+    std::lock_guard lock(mutex);
+    rooms.push_back(std::move(room));
+  }
+};
+
+TEST(Hub, FanoutGetsOneHandOffPerRoomWithThatRoomsMembersOnly) {
+  for (const int threads : {1, 2}) {
+    Metrics metrics;
+    HubOptions options;
+    options.solve_threads = threads;
+    options.parallel_min_avatars = 1;  // the workers deliver too
+    Hub hub(options, metrics);
+    RecordingFanout fanout;
+    hub.set_frame_fanout(&fanout);
+    std::map<std::string, std::vector<std::shared_ptr<RecordingSink>>> sinks;
+    std::map<std::string, std::vector<std::shared_ptr<AvatarSlot>>> slots;
+    for (const std::string room : {"a", "b", "c"}) {
+      for (int k = 0; k < 3; ++k) {
+        auto sink = std::make_shared<RecordingSink>();
+        std::shared_ptr<AvatarSlot> slot;
+        ASSERT_EQ(hub.join({room, room + std::to_string(k), {}}, sink, slot), JoinError::kNone);
+        sinks[room].push_back(sink);
+        slots[room].push_back(slot);
+      }
+    }
+    std::shared_ptr<AvatarSlot> bot;  // a member without a sink (a demo bot) is in frames only
+    ASSERT_EQ(hub.join({"c", "bot", {}}, {}, bot), JoinError::kNone);
+    sinks["b"][1].reset();  // a member whose connection is gone is skipped
+    std::uint32_t seq = 0;
+    for (std::uint64_t tick = 0; tick < 3; ++tick) {
+      ++seq;
+      for (auto& [room, list] : slots) {
+        for (std::size_t k = 0; k < list.size(); ++k)
+          list[k]->post(standing(seq, static_cast<float>(k)));
+      }
+      bot->post(standing(seq, 5.f));
+      fanout.rooms.clear();
+      hub.run_tick(tick);
+      ASSERT_EQ(fanout.rooms.size(), 3u);  // one per room, not one per member
+      std::set<const MemberSink*> seen;
+      for (const auto& rf : fanout.rooms) {
+        ASSERT_TRUE(rf->frame);
+        proto::Frame frame;
+        ASSERT_EQ(proto::decode_frame(*rf->frame, frame), proto::DecodeError::kNone);
+        // Which room is this? Its members must be exactly that room's live sinks, in order.
+        std::string room;
+        for (auto& [name, list] : sinks) {
+          for (auto& sk : list) {
+            if (sk && !rf->members.empty() && rf->members[0].get() == sk.get())
+              room = name;
+          }
+        }
+        ASSERT_FALSE(room.empty());
+        std::vector<const MemberSink*> want;
+        for (auto& sk : sinks[room]) {
+          if (sk)
+            want.push_back(sk.get());
+        }
+        std::vector<const MemberSink*> got;
+        for (auto& m : rf->members) {
+          got.push_back(m.get());
+          EXPECT_TRUE(seen.insert(m.get()).second);  // no member in two rooms' hand-offs
+        }
+        EXPECT_EQ(got, want) << "room " << room;
+        std::set<std::uint16_t> ids;
+        for (const auto& av : frame.avatars)
+          ids.insert(av.avatar_id);
+        std::set<std::uint16_t> want_ids;
+        for (auto& sl : slots[room])
+          want_ids.insert(sl->avatar_id());
+        if (room == "c")
+          want_ids.insert(bot->avatar_id());
+        EXPECT_EQ(ids, want_ids) << "room " << room;
+      }
+    }
+    for (auto& [room, list] : sinks) {
+      for (auto& sk : list) {
+        if (sk) {
+          EXPECT_TRUE(sk->frames.empty());  // frames went through the fan-out only
+        }
+      }
+    }
+    hub.set_frame_fanout(nullptr);
+  }
 }
 
 TEST(Hub, RoomSizeIsACapacity) {

@@ -60,6 +60,12 @@ bool should_reconnect(const CloseInfo& info) noexcept {
 
 namespace {
 
+// The connection runs on one io_context (connection.h): its concrete executor avoids Asio's
+// type-erased executor on every handler.
+using PlainStream =
+    beast::basic_stream<tcp, asio::io_context::executor_type, beast::unlimited_rate_policy>;
+using TlsStream = beast::ssl_stream<PlainStream>;
+
 struct Outgoing {
   std::vector<std::uint8_t> bytes;  // binary payload, or the text's characters
   bool binary = true;
@@ -108,12 +114,16 @@ class Session final : public Connection, public std::enable_shared_from_this<Ses
   }
 
   SendResult send_binary(std::span<const std::uint8_t> bytes, bool droppable) override {
-    return enqueue(
-        Outgoing{std::vector<std::uint8_t>(bytes.begin(), bytes.end()), true, droppable});
+    if (state_ != State::kOpen)
+      return SendResult::kNotOpen;
+    return enqueue(Outgoing{take_buffer(bytes), true, droppable});
   }
 
   SendResult send_text(std::string text) override {
-    return enqueue(Outgoing{std::vector<std::uint8_t>(text.begin(), text.end()), false, false});
+    if (state_ != State::kOpen)
+      return SendResult::kNotOpen;
+    const auto* p = reinterpret_cast<const std::uint8_t*>(text.data());
+    return enqueue(Outgoing{take_buffer({p, text.size()}), false, false});
   }
 
   void close(proto::CloseCode code) override {
@@ -152,7 +162,7 @@ class Session final : public Connection, public std::enable_shared_from_this<Ses
  private:
   enum class State : std::uint8_t { kIdle, kConnecting, kOpen, kClosing, kClosed };
 
-  static constexpr bool kTls = !std::is_same_v<Stream, beast::tcp_stream>;
+  static constexpr bool kTls = !std::is_same_v<Stream, PlainStream>;
   using WebSocket = websocket::stream<Stream>;
 
   static WebSocket make_stream(asio::io_context& io, asio::ssl::context* ssl) {
@@ -162,6 +172,22 @@ class Session final : public Connection, public std::enable_shared_from_this<Ses
       (void)ssl;
       return WebSocket(io);
     }
+  }
+
+  // Outgoing payloads reuse the vectors of messages already written: a client sending 72 poses a
+  // second then allocates nothing per pose.
+  std::vector<std::uint8_t> take_buffer(std::span<const std::uint8_t> bytes) {
+    std::vector<std::uint8_t> out;
+    if (!spare_.empty()) {
+      out = std::move(spare_.back());
+      spare_.pop_back();
+    }
+    out.assign(bytes.begin(), bytes.end());
+    return out;
+  }
+  void recycle(std::vector<std::uint8_t>&& bytes) {
+    if (spare_.size() < kSpareBuffers)
+      spare_.push_back(std::move(bytes));
   }
 
   void cancel_transport() {
@@ -189,9 +215,11 @@ class Session final : public Connection, public std::enable_shared_from_this<Ses
             return SendResult::kQueueFull;
         } else {
           ++stats_.writes_dropped;
+          recycle(std::move(message.bytes));
           return SendResult::kReplacedOldest;  // the new pose is the one dropped
         }
       } else {
+        recycle(std::move(it->bytes));
         queue_.erase(it);
         ++stats_.writes_dropped;
         result = SendResult::kReplacedOldest;
@@ -245,9 +273,11 @@ class Session final : public Connection, public std::enable_shared_from_this<Ses
     beast::get_lowest_layer(ws_).expires_never();
     websocket::stream_base::timeout timeouts{};
     timeouts.handshake_timeout = options_.connect_timeout;
+    const bool idle = options_.read && options_.idle_timeout.count() > 0;
     timeouts.idle_timeout =
-        options_.read ? std::chrono::seconds(20) : websocket::stream_base::none();
-    timeouts.keep_alive_pings = options_.read;
+        idle ? std::chrono::duration_cast<std::chrono::seconds>(options_.idle_timeout)
+             : websocket::stream_base::none();
+    timeouts.keep_alive_pings = idle;
     ws_.set_option(timeouts);
     ws_.set_option(websocket::stream_base::decorator(
         [origin = options_.origin](websocket::request_type& request) {
@@ -258,6 +288,8 @@ class Session final : public Connection, public std::enable_shared_from_this<Ses
         }));
     ws_.read_message_max(proto::kMaxServerMessageBytes);
     ws_.auto_fragment(false);
+    if (options_.fast_masking)
+      ws_.secure_prng(false);
     auto self = this->shared_from_this();
     ws_.async_handshake(response_, options_.url.host_header(), options_.url.target,
                         [self](beast::error_code e) { self->on_ws_handshake(e); });
@@ -338,6 +370,7 @@ class Session final : public Connection, public std::enable_shared_from_this<Ses
       return fail_after_open(ec);
     ++stats_.messages_sent;
     stats_.bytes_sent += bytes;
+    recycle(std::move(queue_.front().bytes));
     queue_.pop_front();
     if (state_ == State::kClosing) {
       if (!queue_.empty())
@@ -419,6 +452,8 @@ class Session final : public Connection, public std::enable_shared_from_this<Ses
   websocket::response_type response_;
   beast::flat_buffer buffer_;
   std::deque<Outgoing> queue_;
+  static constexpr std::size_t kSpareBuffers = 4;
+  std::vector<std::vector<std::uint8_t>> spare_;
   proto::Frame frame_;
   proto::ServerMessage message_;
   ConnectionStats stats_;
@@ -442,7 +477,7 @@ std::shared_ptr<Connection> Connection::create(asio::io_context& io, ConnectionO
   if (options.max_queued_writes == 0)
     options.max_queued_writes = 1;
   if (!options.url.tls) {
-    return std::make_shared<Session<beast::tcp_stream>>(io, std::move(options), handler, nullptr);
+    return std::make_shared<Session<PlainStream>>(io, std::move(options), handler, nullptr);
   }
   auto ssl = std::make_unique<asio::ssl::context>(asio::ssl::context::tls_client);
   beast::error_code ec;
@@ -458,8 +493,7 @@ std::shared_ptr<Connection> Connection::create(asio::io_context& io, ConnectionO
   } else {
     ssl->set_verify_mode(asio::ssl::verify_none);
   }
-  return std::make_shared<Session<beast::ssl_stream<beast::tcp_stream>>>(io, std::move(options),
-                                                                         handler, std::move(ssl));
+  return std::make_shared<Session<TlsStream>>(io, std::move(options), handler, std::move(ssl));
 }
 
 }  // namespace embody::client

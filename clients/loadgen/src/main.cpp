@@ -153,7 +153,7 @@ struct Shard {
       h = LatencyHistogram(10, 50000);  // 10 µs buckets to 500 ms
   }
   const Plan& plan;
-  asio::io_context io;
+  asio::io_context io{1};  // run by exactly one thread
   asio::steady_timer pacer;
   asio::executor_work_guard<asio::io_context::executor_type> work;
   std::vector<std::unique_ptr<User>> users;  // sorted by connect time
@@ -169,18 +169,19 @@ struct Shard {
   // The server encodes each room's frame once and sends the same bytes to every member, so a
   // shard decodes (with proto::decode_frame) once per room and tick and lets the other members
   // reuse the result when their bytes are identical. Keeps the load generator's CPU small.
-  // A few recent frames per room, because members a tick apart interleave.
+  // Slots by tick (mod 64), because members of a room read their frames at different times: with
+  // only the last few frames kept, a load generator that fell a few ticks behind missed the cache,
+  // decoded more, and fell further behind.
   struct RoomFrame {
     std::vector<std::uint8_t> bytes;
     proto::Frame frame;
     bool valid = false;
   };
-  static constexpr std::size_t kRoomFrameCache = 4;
+  static constexpr std::size_t kRoomFrameCache = 64;
   struct RoomCache {
     std::array<RoomFrame, kRoomFrameCache> entries;
-    std::size_t next = 0;
   };
-  std::map<int, RoomCache> room_frames;
+  std::vector<RoomCache> room_frames;  // by room index
   std::uint64_t frame_decodes = 0;
   std::uint64_t frame_reuses = 0;
   std::map<std::uint16_t, std::uint64_t> closes;  // by code (not ours)
@@ -282,8 +283,10 @@ void User::connect(std::int64_t now_us) {
   c.connect_timeout = std::chrono::milliseconds(5000);
   c.max_queued_writes = 16;
   c.read = role != Role::kStalled;
-  c.decode_frames = false;    // on_frame_bytes decodes through the shard's per-room cache
-  c.tls.verify_peer = false;  // load tests target our own servers
+  c.decode_frames = false;  // on_frame_bytes decodes through the shard's per-room cache
+  c.fast_masking = true;    // a load tool: Beast's cheap masking generator is enough
+  c.idle_timeout = std::chrono::seconds(0);  // the run's hard bound ends everything anyway
+  c.tls.verify_peer = false;                 // load tests target our own servers
   open_ = joined_ = closing_by_us_ = false;
   have_tick_ = false;
   last_measured_seq_ = seq_;
@@ -398,18 +401,23 @@ void User::on_message(const proto::ServerMessage& message) {
 void User::on_frame_bytes(std::span<const std::uint8_t> bytes) {
   if (plan_.in_window(plan_.now_us()))
     bytes_down_window += bytes.size();
-  Shard::RoomCache& cache = shard_.room_frames[room];
+  if (shard_.room_frames.size() <= static_cast<std::size_t>(room))
+    shard_.room_frames.resize(static_cast<std::size_t>(room) + 1);
+  Shard::RoomCache& cache = shard_.room_frames[static_cast<std::size_t>(room)];
+  // The tick (bytes 4..7 of the header) picks the slot; the whole byte string must match.
+  const std::uint32_t tick_hint =
+      bytes.size() >= proto::kFrameHeaderBytes
+          ? static_cast<std::uint32_t>(bytes[4] | (bytes[5] << 8) | (bytes[6] << 16) |
+                                       (static_cast<std::uint32_t>(bytes[7]) << 24))
+          : 0;
+  Shard::RoomFrame& slot = cache.entries[tick_hint % Shard::kRoomFrameCache];
   Shard::RoomFrame* hit = nullptr;
-  for (Shard::RoomFrame& entry : cache.entries) {
-    if (entry.valid && entry.bytes.size() == bytes.size() &&
-        std::equal(bytes.begin(), bytes.end(), entry.bytes.begin())) {
-      hit = &entry;
-      break;
-    }
+  if (slot.valid && slot.bytes.size() == bytes.size() &&
+      std::equal(bytes.begin(), bytes.end(), slot.bytes.begin())) {
+    hit = &slot;
   }
   if (hit == nullptr) {
-    hit = &cache.entries[cache.next];
-    cache.next = (cache.next + 1) % Shard::kRoomFrameCache;
+    hit = &slot;
     hit->bytes.assign(bytes.begin(), bytes.end());
     const proto::DecodeError e = proto::decode_frame(bytes, hit->frame);
     hit->valid = e == proto::DecodeError::kNone;
@@ -644,8 +652,10 @@ int run(const Options& options) {
   }
 
   std::vector<std::unique_ptr<Shard>> shards;
-  for (int t = 0; t < options.io_threads; ++t)
+  for (int t = 0; t < options.io_threads; ++t) {
     shards.push_back(std::make_unique<Shard>(plan));
+    shards.back()->room_frames.resize(static_cast<std::size_t>(rooms));
+  }
   for (int i = 0; i < users; ++i) {
     const auto at = users > 1 ? static_cast<std::int64_t>(static_cast<double>(ramp_us) * i /
                                                           static_cast<double>(users))

@@ -247,6 +247,93 @@ def test_never_reading_client_is_disconnected_while_others_keep_frame_rate(start
     assert rooms["avatar_count"] == 20  # the sleeper left, the bots stayed
 
 
+def _raw_sleeper(port, room):
+    """A client that joins `room` and then never reads, with a tiny receive buffer."""
+    raw = socket.socket()
+    raw.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    raw.connect(("127.0.0.1", port))
+    raw.sendall(b"GET /v1/avatar HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\n"
+                b"Connection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+                b"Sec-WebSocket-Version: 13\r\n\r\n")
+    time.sleep(0.2)
+    payload = wire.join(room, "sleeper").encode()
+    mask = b"\x01\x02\x03\x04"
+    masked = bytes(b ^ mask[i % 4] for i, b in enumerate(payload))
+    raw.sendall(bytes([0x81, 0x80 | len(payload)]) + mask + masked)
+    return raw
+
+
+@pytest.mark.parametrize("io_threads", ["1", "2"])
+def test_room_fanout_gives_each_member_its_own_rooms_frame_and_a_sleeper_blocks_no_one(
+        start_server, io_threads):
+    # The server hands each room's frame to the network threads once per room (not per member);
+    # with two network threads the members of one room live on both. Each healthy member must get
+    # every frame of its own room (and no other room's), while a member of room A that never reads
+    # is cut off (4101) without slowing anyone down.
+    s = start_server("--io-threads", io_threads, "--stall-timeout-ms", "1000",
+                     "--send-buffer-bytes", "16384")
+    raw = _raw_sleeper(s.port, "room-a")  # first in room A: it takes id 1 there
+    seq_base = {"room-a": 1, "room-b": 1_000_000}  # tells the rooms' poses apart in frames
+
+    async def member(room, k, joined, start):
+        ws = await open_ws(s)
+        await ws.send(wire.join(room, f"{room}-{k}"))
+        welcome = await recv_text(ws, "welcome")
+        joined[room].add(welcome["avatar_id"])
+        await start.wait()
+        frames, ticks, foreign, ids_seen = 0, [], 0, set()
+
+        async def send():
+            for i in range(5 * 60):
+                await ws.send(wire.standing_pose(seq_base[room] + i, i / 60, x=0.5 * k))
+                await asyncio.sleep(1 / 60)
+
+        sender = asyncio.create_task(send())
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 4.5:
+            tick, _, avatars = await recv_frame(ws)
+            frames += 1
+            ticks.append(tick)
+            for avatar_id, last_seq in avatars:
+                ids_seen.add(avatar_id)
+                from_room_b = last_seq >= seq_base["room-b"]
+                if from_room_b != (room == "room-b"):
+                    foreign += 1
+        elapsed = time.monotonic() - t0
+        sender.cancel()
+        await ws.close()
+        return room, frames / elapsed, ticks, foreign, ids_seen
+
+    async def body():
+        joined = {"room-a": set(), "room-b": set()}
+        start = asyncio.Event()
+        tasks = [asyncio.create_task(member(room, k, joined, start))
+                 for room in ("room-a", "room-b") for k in range(3)]
+        while sum(len(v) for v in joined.values()) < 6:
+            await asyncio.sleep(0.05)
+        start.set()
+        return joined, await asyncio.gather(*tasks)
+
+    ticks_before = s.metrics()["embody_ticks_total"]
+    joined, results = run(body())
+    ticks = s.metrics()["embody_ticks_total"] - ticks_before
+    assert 1 not in joined["room-a"]  # the sleeper holds id 1 in room A
+    for room, rate, seen_ticks, foreign, ids_seen in results:
+        print(f"{room}: {rate:.1f} frames/s, ids {sorted(ids_seen)}; server ran {ticks} ticks")
+        assert foreign == 0, (room, foreign)  # never another room's avatars
+        # Only posting members are in frames: exactly the room's healthy members.
+        assert ids_seen == joined[room], (room, ids_seen, joined[room])
+        assert seen_ticks == sorted(seen_ticks)  # in order
+        gaps = sum(b - a - 1 for a, b in zip(seen_ticks, seen_ticks[1:]))
+        assert gaps <= 0.1 * len(seen_ticks), (room, gaps, len(seen_ticks))
+        assert rate >= 30, (room, rate)
+    deadline = time.time() + 5
+    while time.time() < deadline and s.metrics().get('embody_closes_total{code="4101"}', 0) < 1:
+        time.sleep(0.1)
+    assert s.metrics().get('embody_closes_total{code="4101"}', 0) == 1
+    raw.close()
+
+
 def test_bad_token_is_refused_at_the_handshake(start_server, server_binary):
     secret = "test-secret-0123456789"
     s = start_server("--token-secret", secret)

@@ -65,10 +65,18 @@ struct ConnectionOptions {
   std::string origin;       // Origin header; empty: none (non-browser clients send none)
   // Connect deadline: resolve + TCP + TLS + WebSocket handshake. Also bounds the close handshake.
   std::chrono::milliseconds connect_timeout{5000};
+  // With read: close when nothing arrives for this long, pinging at half of it (Beast's idle
+  // timeout). Zero: no idle timeout, the caller watches the connection; this also saves Beast
+  // re-arming a timer on every message read (the load generator, thousands of connections).
+  std::chrono::seconds idle_timeout{20};
   // Queued outgoing messages beyond which the oldest droppable one (a pose) is dropped.
   std::size_t max_queued_writes = 16;
   bool decode_frames = true;  // false: binary messages only reach on_frame_bytes
   bool read = true;           // false: never read after the handshake (a stalled consumer)
+  // Masking keys from a fast non-cryptographic generator instead of Beast's secure one
+  // (websocket::stream::secure_prng(false)). RFC 6455 wants unpredictable keys to protect
+  // intermediaries from browser scripts; a load tool talking to our own server may skip that.
+  bool fast_masking = false;
   TlsOptions tls;
 };
 
