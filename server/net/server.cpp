@@ -129,6 +129,7 @@ class SessionBase {
  public:
   virtual ~SessionBase() = default;
   virtual void shutdown_close() = 0;  // any thread: close with 1001
+  virtual void replaced_close() = 0;  // any thread: close with 4901 (the user joined elsewhere)
 };
 
 /// What the room fan-out needs of a member: which network thread owns it, and a way to queue a
@@ -179,6 +180,7 @@ struct NetServer::Impl {
   // destroyed, so the registry (and the TLS context) must outlive it.
   std::mutex sessions_mutex;
   std::unordered_map<std::uint64_t, std::weak_ptr<SessionBase>> sessions;
+  std::unordered_map<std::string, std::uint64_t> users;  // token user -> the session holding it
   std::uint64_t next_session_id = 1;
   std::atomic<bool> shutting_down{false};
   SteadyClock::time_point shutdown_began{};
@@ -227,6 +229,24 @@ struct NetServer::Impl {
   void remove_session(std::uint64_t id) {
     std::lock_guard lock(sessions_mutex);
     sessions.erase(id);
+  }
+  // One connection per token user (protocol.md §9): the session now joined as `user` takes the
+  // user over; the one that had it (if still open) is returned, to be closed with 4901.
+  std::shared_ptr<SessionBase> take_user(const std::string& user, std::uint64_t session_id) {
+    std::lock_guard lock(sessions_mutex);
+    auto [it, inserted] = users.try_emplace(user, session_id);
+    if (inserted || it->second == session_id)
+      return nullptr;
+    const std::uint64_t previous = it->second;
+    it->second = session_id;
+    const auto s = sessions.find(previous);
+    return s == sessions.end() ? nullptr : s->second.lock();
+  }
+  void release_user(const std::string& user, std::uint64_t session_id) {
+    std::lock_guard lock(sessions_mutex);
+    const auto it = users.find(user);
+    if (it != users.end() && it->second == session_id)
+      users.erase(it);
   }
   std::size_t session_count() {
     std::lock_guard lock(sessions_mutex);
@@ -310,6 +330,11 @@ class AvatarSession : public NetMember,
   void shutdown_close() override {
     net::post(ws_.get_executor(),
               [self = this->shared_from_this()] { self->close(1001, "server shutting down"); });
+  }
+  void replaced_close() override {
+    net::post(ws_.get_executor(), [self = this->shared_from_this()] {
+      self->close(static_cast<std::uint16_t>(proto::CloseCode::kReplaced), "replaced");
+    });
   }
 
  private:
@@ -472,9 +497,11 @@ class AvatarSession : public NetMember,
       send_error(proto::ErrorCode::kAlreadyJoined, "already joined");
       return;
     }
+    std::string user;
     if (impl_.tokens.enabled()) {
       const std::string token = m.token.value_or(query_token_);
-      const TokenStatus status = impl_.tokens.verify(token, m.room, unix_now_s());
+      proto::JoinToken parsed;
+      const TokenStatus status = impl_.tokens.verify(token, m.room, unix_now_s(), &parsed);
       if (status != TokenStatus::kOk) {
         impl_.metrics.handshakes_refused.add(std::string("join_token_") +
                                              std::string(to_string(status)));
@@ -485,6 +512,7 @@ class AvatarSession : public NetMember,
               to_string(status));
         return;
       }
+      user = parsed.user;
     }
     JoinRequest request;
     request.room = m.room;
@@ -504,6 +532,12 @@ class AvatarSession : public NetMember,
     }
     slot_ = std::move(slot);
     joined_once_ = true;
+    if (!user.empty()) {
+      // The token's user is the identity: a second connection replaces the first (4901).
+      user_ = user;
+      if (const auto previous = impl_.take_user(user_, session_id_))
+        previous->replaced_close();  // close() counts it under closes{code="4901"}
+    }
     last_pose_ = SteadyClock::now();
     Log(LogLevel::kInfo, "join")
         .kv("session", session_id_)
@@ -678,6 +712,8 @@ class AvatarSession : public NetMember,
       return;
     finished_ = true;
     leave_room();
+    if (!user_.empty())
+      impl_.release_user(user_, session_id_);
     beast::error_code ignored;
     watch_timer_.cancel();
     close_timer_.cancel();
@@ -701,6 +737,7 @@ class AvatarSession : public NetMember,
   Timer watch_timer_;
   Timer close_timer_;
   std::string query_token_;
+  std::string user_;  // the token's user once joined (tokens enabled), else empty
   std::string peer_;
   bool select_subprotocol_;
   std::shared_ptr<AvatarSlot> slot_;

@@ -361,6 +361,58 @@ def test_bad_token_is_refused_at_the_handshake(start_server, server_binary):
     assert s.metrics()['embody_handshakes_refused_total{reason="token_bad_signature"}'] == 1
 
 
+def test_a_second_connection_of_the_same_token_user_replaces_the_first_with_4901(
+        start_server, server_binary):
+    secret = "test-secret-0123456789"
+    s = start_server("--token-secret", secret)
+
+    def token(user):
+        return subprocess.run([server_binary, "--token-secret", secret, "--make-token",
+                               f"vip,{user},600"], capture_output=True, text=True,
+                              check=True).stdout.strip()
+
+    alice, bob = token("alice"), token("bob")
+
+    async def body():
+        first = await open_ws(s, path=f"/v1/avatar?token={alice}")
+        await first.send(wire.join("vip", "alice on the laptop"))
+        first_id = (await recv_text(first, "welcome"))["avatar_id"]
+        other = await open_ws(s, path=f"/v1/avatar?token={bob}")
+        await other.send(wire.join("vip", "bob"))
+        await recv_text(other, "welcome")
+        # Alice again, from a headset: the laptop's connection is closed with 4901, Bob's is not.
+        second = await open_ws(s, path=f"/v1/avatar?token={alice}")
+        await second.send(wire.join("vip", "alice in the headset"))
+        second_id = (await recv_text(second, "welcome"))["avatar_id"]
+        assert await closed_code(first) == 4901
+        assert second_id != first_id
+        # Bob sees the old avatar leave, and keeps receiving frames with the new one in them.
+        left = await recv_text(other, "avatar_left")
+        assert left["id"] == first_id
+        for seq in range(1, 21):
+            await second.send(wire.standing_pose(seq, seq / 60))
+            await asyncio.sleep(1 / 60)
+        deadline = time.monotonic() + 3
+        ids = set()
+        while second_id not in ids and time.monotonic() < deadline:
+            _, _, avatars = await recv_frame(other)
+            ids = {avatar_id for avatar_id, _ in avatars}
+        assert second_id in ids and first_id not in ids
+        # The replacement holds the user now: closing it frees the user for a third connection,
+        # which replaces nobody.
+        await second.close()
+        third = await open_ws(s, path=f"/v1/avatar?token={alice}")
+        await third.send(wire.join("vip", "alice again"))
+        await recv_text(third, "welcome")
+        await asyncio.sleep(0.2)
+        assert other.close_code is None
+        await third.close()
+        await other.close()
+
+    run(body())
+    assert s.metrics()['embody_closes_total{code="4901"}'] == 1
+
+
 def test_bad_origin_is_refused_at_the_handshake(start_server):
     s = start_server("--allowed-origin", "https://viewer.example")
 
