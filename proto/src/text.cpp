@@ -170,6 +170,8 @@ void write_avatar(JsonWriter& w, const AvatarInfo& a) {
     w.end_object();
   }
   w.end_array();
+  if (a.eyes)
+    w.key("eyes"), w.vec3(*a.eyes);
   w.end_object();
 }
 
@@ -525,6 +527,12 @@ DecodeError read_avatar(const json& a, AvatarInfo& out) {
     if (parent->get<std::int64_t>() != kJointParents[i])
       return DecodeError::kOutOfRange;
     EMBODY_TRY(read_vec3(bone, "offset", out.skeleton.rest_offsets_ls[i], kMaxRestOffsetAbsM));
+  }
+  out.eyes.reset();
+  if (find(a, "eyes") != nullptr) {
+    Vec3 eyes;
+    EMBODY_TRY(read_vec3(a, "eyes", eyes, kMaxRestOffsetAbsM));
+    out.eyes = eyes;
   }
   return DecodeError::kNone;
 }

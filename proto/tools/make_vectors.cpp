@@ -448,6 +448,17 @@ void server_text_vectors() {
   add("avatar_updated", "server_text",
       encoded_text(AvatarUpdatedMessage{sample_avatar(9, "Bo", Sex::kMale, 82.f, 1.8f)}), "none",
       "after a calibrate");
+  {
+    AvatarInfo with_eyes = sample_avatar(12, "Di", Sex::kFemale, 58.f, 1.62f);
+    with_eyes.eyes =
+        Vec3{0.f, 0.0405f, 0.0891f};  // a 1.62 m body's eyes above and ahead of the head
+    add("avatar_joined_with_eyes", "server_text", encoded_text(AvatarJoinedMessage{with_eyes}),
+        "none", "the optional eyes: the headset's point relative to the head joint");
+    std::string far = to_text(AvatarJoinedMessage{with_eyes});
+    far.replace(far.find("\"eyes\":[0,"), 10, "\"eyes\":[9,");
+    add("avatar_joined_eyes_out_of_range", "server_text", text_bytes(far), "out_of_range",
+        "eyes 9 m from the head joint");
+  }
   add("avatar_left", "server_text", encoded_text(AvatarLeftMessage{9}), "none", "9 leaves");
   add("error_bad_pose", "server_text",
       encoded_text(ErrorMessage{ErrorCode::kBadPose, "non_unit_quaternion"}), "none",

@@ -437,6 +437,7 @@ proto::AvatarInfo Hub::info_of(const Avatar& a) const {
   if (a.solver.calibrated()) {
     const auto src = a.solver.rest_offsets_ls();
     std::copy(src.begin(), src.end(), offsets.begin());
+    info.eyes = to_proto(a.solver.eye_offset_head_ls());
   } else {
     const core::Sex sex = to_core(a.profile.sex);
     const float height = a.profile.height_m.value_or(sex == core::Sex::male ? 1.741f : 1.735f);

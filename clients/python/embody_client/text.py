@@ -200,7 +200,10 @@ def _avatar(a: Any) -> dict:
             raise DecodeError("out_of_range")
         bones.append({"name": bone_name, "parent": parent,
                       "offset": _vec3(bone, "offset", MAX_REST_OFFSET_ABS_M)})
-    return {"id": avatar_id, "name": name, "profile": profile, "skeleton": bones}
+    info = {"id": avatar_id, "name": name, "profile": profile, "skeleton": bones}
+    if "eyes" in a:  # the headset's point relative to the head joint, head frame, m (optional)
+        info["eyes"] = _vec3(a, "eyes", MAX_REST_OFFSET_ABS_M)
+    return info
 
 
 def _avatar_field(o: dict) -> dict:

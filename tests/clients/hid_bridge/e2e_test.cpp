@@ -8,9 +8,9 @@
 // (docs/protocol.md); positions come from composing them with the skeleton's rest offsets (the
 // welcome / avatar_updated message): p_child = p_parent + R_parent * rest_child, R_child = R_parent
 // * r_child. The solver (core/body_solver) puts:
-//   - the eyes on the HMD: head joint = p_hmd - R_head * (0, (0.936 - 0.910) * H, 0.055 * H), with
-//     R_head = q_hmd * (180 degrees about +Y) (docs/conventions.md, "The 180° yaw") and H the
-//     stature, here 1.75 m (HMD at 0.936 * 1.75 = 1.638 m, the same height given with --height);
+//   - the eyes on the HMD: head joint = p_hmd - R_head * eyes, with R_head = q_hmd * (180 degrees
+//     about +Y) (docs/conventions.md, "The 180° yaw") and `eyes` the avatar's eye offset from the
+//     avatar_updated message (protocol.md §4: the headset's point relative to the head joint);
 //   - the wrists at the controllers' grip points: wrist = p_c + q_c * (0, 0, 0.07)
 //   (grip_to_wrist_m)
 //     when the arm can reach it, which the recorded hands can.
@@ -42,14 +42,6 @@ namespace {
 using namespace std::chrono_literals;
 using test::to_glm;
 
-constexpr float kStatureM = 1.75f;
-// Where the solver puts the eyes relative to the head joint, as fractions of stature. The server
-// runs the embody preset, whose joint-centre proportions put the head joint at the skull base
-// (core/include/embody/core/skeleton.h: eye_height 0.936, head joint 0.910, eye_forward 0.055).
-// The bridge cannot include core (clients -> proto only), so the numbers are repeated here.
-constexpr float kEyeHeightRatio = 0.936f;
-constexpr float kHeadJointRatio = 0.910f;
-constexpr float kEyeForwardRatio = 0.055f;
 constexpr float kQuantRad = 0.4f * 3.14159265f / 180.f;  // per local rotation
 constexpr float kRootQuantM = 0.001f;
 const glm::quat kYawPi{0.f, 0.f, 1.f, 0.f};  // (w, x, y, z)
@@ -170,7 +162,7 @@ class Observer {
 
   // The bridge avatar's frame once it has been calibrated (avatar_updated) and `settle` has passed
   // with poses applied; nullopt at the deadline.
-  std::optional<std::pair<proto::AvatarState, proto::Skeleton>> settled_frame(
+  std::optional<std::pair<proto::AvatarState, proto::AvatarInfo>> settled_frame(
       std::chrono::steady_clock::duration settle, std::chrono::steady_clock::duration timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     std::optional<std::chrono::steady_clock::time_point> calibrated_at;
@@ -198,7 +190,7 @@ class Observer {
           }
           for (const proto::AvatarState& s : f->frame.avatars) {
             if (s.avatar_id == *bridge_id_ && s.last_seq > 0) {
-              return std::make_pair(s, skeletons_[s.avatar_id]);
+              return std::make_pair(s, avatars_[s.avatar_id]);
             }
           }
         }
@@ -210,25 +202,26 @@ class Observer {
 
  private:
   void learn(const proto::AvatarInfo& a) {
-    skeletons_[a.id] = a.skeleton;
+    avatars_[a.id] = a;
     if (a.name == "hid-bridge-e2e")
       bridge_id_ = a.id;
   }
 
   std::unique_ptr<client::Client> client_;
-  std::map<std::uint16_t, proto::Skeleton> skeletons_;
+  std::map<std::uint16_t, proto::AvatarInfo> avatars_;
   std::optional<std::uint16_t> bridge_id_;
   bool calibrated_ = false;
 };
 
-void expect_body_matches_reports(const proto::AvatarState& state, const proto::Skeleton& skeleton) {
+void expect_body_matches_reports(const proto::AvatarState& state, const proto::AvatarInfo& info) {
+  const proto::Skeleton& skeleton = info.skeleton;
   const auto w = compose(state, skeleton);
   constexpr std::size_t kHead = 5, kLeftHand = 9, kRightHand = 13;
 
+  // The server says where the eyes are on this avatar (a calibrated avatar always has them).
+  ASSERT_TRUE(info.eyes.has_value()) << "avatar_updated without eyes";
   const glm::quat head_rot = test::kHmdOrientation * kYawPi;
-  const glm::vec3 head = test::kHmdPosition -
-                         head_rot * glm::vec3(0.f, (kEyeHeightRatio - kHeadJointRatio) * kStatureM,
-                                              kEyeForwardRatio * kStatureM);
+  const glm::vec3 head = test::kHmdPosition - head_rot * to_glm(*info.eyes);
   const float head_err = glm::length(w[kHead].position - head);
   EXPECT_LE(head_err, position_bound(kHead, skeleton)) << "head position error (m)";
   EXPECT_LE(angle_between(w[kHead].rotation, head_rot), rotation_bound(kHead));

@@ -23,7 +23,14 @@ export interface PingMessage { type: 'ping'; t: number }
 export type ClientMessage = JoinMessage | CalibrateMessage | LeaveMessage | PoseMessage | PingMessage;
 
 export interface Bone { name: string; parent: number; offset: Vec3 }
-export interface AvatarInfo { id: number; name: string; profile: BodyProfile; skeleton: Bone[] }
+/** `eyes`: the headset's point relative to the head joint, in the head's frame (m); optional. */
+export interface AvatarInfo {
+  id: number;
+  name: string;
+  profile: BodyProfile;
+  skeleton: Bone[];
+  eyes?: Vec3;
+}
 export interface WelcomeMessage {
   type: 'welcome'; version: number; avatar_id: number; room: string; tick_rate_hz: number;
   t: number; avatars: AvatarInfo[];
@@ -192,7 +199,9 @@ function avatar(a: Json): AvatarInfo {
     if (parent !== JOINT_PARENTS[i]) refuse('out_of_range');
     return { name: boneName, parent, offset: vec3(bone, 'offset', MAX_REST_OFFSET_ABS_M) };
   });
-  return { id, name, profile: prof, skeleton };
+  const info: AvatarInfo = { id, name, profile: prof, skeleton };
+  if (present(a, 'eyes')) info.eyes = vec3(a, 'eyes', MAX_REST_OFFSET_ABS_M);
+  return info;
 }
 
 function avatarField(o: Obj): AvatarInfo {

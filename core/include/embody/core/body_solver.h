@@ -120,6 +120,9 @@ class BodySolver {
   const SolverParams& params() const { return params_; }
   // The avatar's rest offsets (parent space, metres), valid after calibrate().
   std::span<const glm::vec3, kJointCount> rest_offsets_ls() const { return rest_offsets_ls_; }
+  // Where the HMD sits: the eyes relative to the head joint in the head's frame (+Y up, +Z
+  // forward), metres; valid after calibrate(). Clients put the headset here on the avatar.
+  const glm::vec3& eye_offset_head_ls() const { return eye_offset_ms_; }
   FootState foot_state(Foot foot) const { return feet_[int(foot)].state; }
 
  private:

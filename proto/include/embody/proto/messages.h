@@ -98,6 +98,10 @@ struct AvatarInfo {
   std::string name;
   BodyProfile profile;
   Skeleton skeleton;
+  // Where the headset sits on this avatar: the point between the eyes relative to the head joint,
+  // in the head joint's frame (+Y up, +Z forward, as the rest pose), metres. JSON "eyes"; optional
+  // (a 1.0 server may not send it), every field within kMaxRestOffsetAbsM.
+  std::optional<Vec3> eyes;
   friend bool operator==(const AvatarInfo&, const AvatarInfo&) = default;
 };
 
