@@ -20,6 +20,8 @@ export interface AvatarMeta {
   profile: Profile;
   /** 22 rest offsets, each in its parent's space (m); joint 0 relative to the model origin. */
   restOffsets: Vec3[];
+  /** The headset's point relative to the head joint, head frame (m), when the server sent it. */
+  eyes?: Vec3;
 }
 
 export interface BodyState {

@@ -23,7 +23,9 @@ function toProfile(p: Profile): proto.BodyProfile {
 function toMeta(a: proto.AvatarInfo): AvatarMeta {
   const profile: Profile = { sex: a.profile.sex, massKg: a.profile.mass_kg };
   if (a.profile.height_m !== undefined) profile.heightM = a.profile.height_m;
-  return { id: a.id, name: a.name, profile, restOffsets: a.skeleton.map((b) => [...b.offset] as Vec3) };
+  const meta: AvatarMeta = { id: a.id, name: a.name, profile, restOffsets: a.skeleton.map((b) => [...b.offset] as Vec3) };
+  if (a.eyes) meta.eyes = [...a.eyes] as Vec3;
+  return meta;
 }
 
 export function encodeJoin(j: { room: string; name: string; profile: Profile; token?: string }): string {

@@ -47,8 +47,10 @@ export interface Overrides {
 const v = new Vector3();
 const q = new Quaternion();
 const yaw180 = new Quaternion(0, 1, 0, 0);
-// From the HMD (eyes) to the head joint, in the avatar's model space (faces +Z): down and back.
-const EYE_TO_HEAD = new Vector3(0, -0.09, -0.07);
+// From the HMD (eyes) to the head joint, in the head's frame (faces +Z): down and back. The
+// server says where the eyes are on each avatar (AvatarMeta.eyes, protocol.md §3); this is only
+// the fallback for a server that does not.
+const EYE_TO_HEAD_FALLBACK = new Vector3(0, -0.09, -0.07);
 
 export class AvatarView {
   readonly group = new Group();
@@ -81,6 +83,7 @@ export class AvatarView {
     this.jointMaterial = new MeshStandardMaterial({ color: color.clone().multiplyScalar(0.7), roughness: 0.6 });
     this.footMaterials = [0, 1].map(() => new MeshStandardMaterial({ color: color.clone().multiplyScalar(0.8), roughness: 0.6 }));
     this.head = new Mesh(new SphereGeometry(0.105, 24, 16), this.material);
+    this.head.name = 'head';
     this.visor = new Mesh(new BoxGeometry(0.13, 0.045, 0.05), new MeshStandardMaterial({ color: isSelf ? 0xffd24a : 0x20252b, roughness: 0.3 }));
     this.hands = [0, 1].map(() => new Mesh(new SphereGeometry(0.05, 16, 12), this.jointMaterial));
     for (const m of [this.head, this.visor, ...this.hands]) {
@@ -183,7 +186,10 @@ export class AvatarView {
     if (o.head) {
       q.set(...o.head.orientation).multiply(yaw180);
       w.rotations[J.head].copy(q);
-      v.copy(EYE_TO_HEAD).applyQuaternion(q);
+      const eyes = this.meta.eyes;
+      if (eyes) v.set(-eyes[0], -eyes[1], -eyes[2]);
+      else v.copy(EYE_TO_HEAD_FALLBACK);
+      v.applyQuaternion(q);
       w.positions[J.head].set(...o.head.position).add(v);
     }
     if (o.left) w.positions[J.leftHand].set(...o.left.position);

@@ -76,7 +76,20 @@ describe('wire adapter', () => {
     expect(m.tickRateHz).toBe(60);
     expect(m.avatars[0].profile).toEqual({ sex: 'male', massKg: 80 });
     expect(m.avatars[0].restOffsets[0]).toEqual([0, 0.95, 0]);
+    expect(m.avatars[0].eyes).toBeUndefined(); // a server that does not send them
     expect(wire.decodeServerText('{"type":"welcome"}')).toBeNull();
     expect(wire.decodeServerText(JSON.stringify({ type: 'pong', t: 3, server_t: 4 }))).toEqual({ type: 'pong', clientTimeS: 3, serverTimeS: 4 });
+  });
+
+  it('keeps the eyes of a calibrated avatar for placing its head under the headset', () => {
+    const skeleton = proto.JOINT_NAMES.map((name, i) => ({ name, parent: proto.JOINT_PARENTS[i], offset: [0, i === 0 ? 0.95 : 0.1, 0] as proto.Vec3 }));
+    const text = JSON.stringify({
+      type: 'avatar_updated',
+      avatar: { id: 4, name: 'ana', profile: { sex: 'female', mass_kg: 60 }, skeleton, eyes: [0, 0.045, 0.096] },
+    });
+    const m = wire.decodeServerText(text);
+    expect(m?.type).toBe('avatar_updated');
+    if (m?.type !== 'avatar_updated') return;
+    expect(m.avatar.eyes).toEqual([0, 0.045, 0.096]);
   });
 });
