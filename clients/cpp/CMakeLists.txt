@@ -3,6 +3,7 @@
 add_library(embody_client STATIC
   src/url.cpp
   src/backoff.cpp
+  src/cli.cpp
   src/connection.cpp   # the one Beast translation unit
   src/client.cpp)
 add_library(embody::client ALIAS embody_client)

@@ -8,10 +8,12 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "client_sink.h"
+#include "embody/client/cli.h"
 #include "embody/hid_bridge/bridge.h"
 #include "embody/hid_bridge/calibration.h"
 #include "embody/hid_bridge/device_list.h"
@@ -87,13 +89,10 @@ struct Args {
 
 double to_number(const std::string& flag, const std::string& text) {
   try {
-    std::size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size())
-      return v;
-  } catch (const std::exception&) {
+    return embody::client::cli::number(flag, text);
+  } catch (const std::invalid_argument& e) {
+    usage_error(e.what());
   }
-  usage_error(flag + " needs a number, got \"" + text + "\"");
 }
 
 Args parse_args(int argc, char** argv) {
@@ -105,9 +104,11 @@ Args parse_args(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto value = [&]() -> std::string {
-      if (i + 1 >= argc)
-        usage_error(arg + " needs a value");
-      return argv[++i];
+      try {
+        return embody::client::cli::value_after(argc, argv, i, arg);
+      } catch (const std::invalid_argument& e) {
+        usage_error(e.what());
+      }
     };
     if (arg == "--help" || arg == "-h") {
       std::fputs(kUsage, stdout);

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "embody/client/cli.h"
+
 namespace embody::loadgen {
 
 const char* const kHelp = R"(embody-loadgen: load-test one embody-server with many simulated users
@@ -61,14 +63,7 @@ Exit status: 0 ok, 1 a verdict failed, 2 usage error or the run could not start.
 
 namespace {
 
-double number(const std::string& flag, const std::string& text) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !std::isfinite(v)) {
-    throw std::invalid_argument(flag + ": not a number: '" + text + "'");
-  }
-  return v;
-}
+using embody::client::cli::number;
 
 void require(bool ok, const std::string& message) {
   if (!ok)
@@ -81,11 +76,7 @@ Options parse_options(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc)
-        throw std::invalid_argument(arg + " needs a value");
-      return argv[++i];
-    };
+    auto value = [&]() { return embody::client::cli::value_after(argc, argv, i, arg); };
     auto integer = [&]() { return static_cast<int>(number(arg, value())); };
     if (arg == "-h" || arg == "--help") {
       std::fputs(kHelp, stdout);

@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "embody/client/cli.h"
 #include "embody/client/client.h"
 #include "embody/replay/mocap_track.h"
 
@@ -69,24 +70,13 @@ struct Args {
   std::vector<std::string> files;
 };
 
-double to_number(const std::string& flag, const std::string& text) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !std::isfinite(v)) {
-    throw std::invalid_argument(flag + ": not a number: '" + text + "'");
-  }
-  return v;
-}
+using embody::client::cli::number;
 
 Args parse_args(int argc, char** argv) {
   Args a;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc)
-        throw std::invalid_argument(arg + " needs a value");
-      return argv[++i];
-    };
+    auto value = [&]() { return embody::client::cli::value_after(argc, argv, i, arg); };
     if (arg == "-h" || arg == "--help") {
       std::fputs(kHelp, stdout);
       std::exit(0);
@@ -97,23 +87,23 @@ Args parse_args(int argc, char** argv) {
     } else if (arg == "--name") {
       a.name = value();
     } else if (arg == "--users") {
-      a.users = static_cast<int>(to_number(arg, value()));
+      a.users = static_cast<int>(number(arg, value()));
     } else if (arg == "--rate") {
-      a.rate_hz = to_number(arg, value());
+      a.rate_hz = number(arg, value());
     } else if (arg == "--loop") {
       a.loop = true;
     } else if (arg == "--start-offset") {
-      a.start_offset_s = to_number(arg, value());
+      a.start_offset_s = number(arg, value());
     } else if (arg == "--stagger") {
-      a.stagger_s = to_number(arg, value());
+      a.stagger_s = number(arg, value());
     } else if (arg == "--speed") {
-      a.speed = to_number(arg, value());
+      a.speed = number(arg, value());
     } else if (arg == "--spread") {
-      a.spread_m = to_number(arg, value());
+      a.spread_m = number(arg, value());
     } else if (arg == "--duration") {
-      a.duration_s = to_number(arg, value());
+      a.duration_s = number(arg, value());
     } else if (arg == "--progress") {
-      a.progress_s = to_number(arg, value());
+      a.progress_s = number(arg, value());
     } else if (arg == "--token") {
       a.token = value();
     } else if (arg == "--ca-file") {
