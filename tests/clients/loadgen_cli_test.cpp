@@ -1,6 +1,4 @@
 // embody-loadgen end to end: a short run with every fault mode against a real server.
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -8,29 +6,18 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "embody_test_command.h"
 #include "server_process.h"
 
 namespace {
 
-std::string run(const std::string& command, int& status) {
-  std::string out;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    status = -1;
-    return out;
-  }
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr)
-    out += buffer.data();
-  status = ::pclose(pipe);
-  return out;
-}
+using embody::test::run_command;
 
 const std::string kLoadgen = EMBODY_LOADGEN_BINARY;
 
 TEST(LoadgenCli, HelpDocumentsLoadFaultsAndVerdicts) {
   int status = 0;
-  const std::string out = run(kLoadgen + " --help", status);
+  const std::string out = run_command(kLoadgen + " --help", status);
   EXPECT_EQ(status, 0);
   for (const char* flag : {"--users", "--room-size", "--rate", "--ramp", "--duration",
                            "--max-connections", "--allow-remote", "--stalled", "--churn",
@@ -41,10 +28,10 @@ TEST(LoadgenCli, HelpDocumentsLoadFaultsAndVerdicts) {
 
 TEST(LoadgenCli, RefusesRemoteHostsAndTooManyConnections) {
   int status = 0;
-  std::string out = run(kLoadgen + " --url ws://10.1.2.3:8080/v1/avatar 2>&1", status);
+  std::string out = run_command(kLoadgen + " --url ws://10.1.2.3:8080/v1/avatar 2>&1", status);
   EXPECT_EQ(WEXITSTATUS(status), 2);
   EXPECT_NE(out.find("--allow-remote"), std::string::npos) << out;
-  out = run(kLoadgen + " --users 11 --max-connections 10 2>&1", status);
+  out = run_command(kLoadgen + " --users 11 --max-connections 10 2>&1", status);
   EXPECT_EQ(WEXITSTATUS(status), 2);
   EXPECT_NE(out.find("--max-connections"), std::string::npos) << out;
 }
@@ -55,12 +42,12 @@ TEST(LoadgenCli, ShortRunWithEveryFaultModeReportsHealthyUsersApart) {
   const std::string json =
       (std::filesystem::temp_directory_path() / "embody-loadgen-test.json").string();
   int status = 0;
-  const std::string out =
-      run(kLoadgen + " --url " + server.url() +
-              " --users 20 --room-size 10 --ramp 0.5 --warmup 0.5 --duration 2.5 --stalled 0.1"
-              " --churn 0.1 --churn-period 0.5 --invalid 0.1 --progress 0 --json " +
-              json + " 2>&1",
-          status);
+  const std::string out = run_command(
+      kLoadgen + " --url " + server.url() +
+          " --users 20 --room-size 10 --ramp 0.5 --warmup 0.5 --duration 2.5 --stalled 0.1"
+          " --churn 0.1 --churn-period 0.5 --invalid 0.1 --progress 0 --json " +
+          json + " 2>&1",
+      status);
   EXPECT_EQ(WEXITSTATUS(status), 0) << out;
   std::ifstream in(json);
   const nlohmann::json doc = nlohmann::json::parse(in, nullptr, false);
