@@ -823,7 +823,7 @@ bool BodySolver::lock_is_on() const {
          (p.gait_lock_tolerance <= 0.f || lock_regular_peaks_ >= 2);
 }
 
-bool BodySolver::phase_locked_gait(SolveOutput& out) {
+BodySolver::GaitLock BodySolver::phase_locked_gait(SolveOutput& out) {
   const SolverParams& p = params_;
   const float swing_s = p.gait_swing_share * lock_period_s_;
   if (lock_max_interval_s_ > 0.f) {
@@ -868,17 +868,16 @@ bool BodySolver::phase_locked_gait(SolveOutput& out) {
     lock_next_lift_s_ = lock_period_s_ - 0.5f * swing - lock_since_max_s_;
     lock_scheduled_ = true;
   }
-  const bool locked = lock_is_on();
-  if (!locked) {
+  if (!lock_is_on()) {
     lock_scheduled_ = false;
-    return false;
+    return GaitLock::unlocked;
   }
   if (feet_[0].state != FootState::planted || feet_[1].state != FootState::planted) {
-    return true;  // a late foot delays the lift-off: never two feet up at once
+    return GaitLock::handled;  // a late foot delays the lift-off: never two feet up at once
   }
   if (!lock_scheduled_ || lock_next_lift_s_ > 0.f) {
     // Not yet: only a foot left far behind (the distance trigger, widened) steps before then.
-    return false;
+    return GaitLock::waiting;
   }
   const int which = lock_next_foot_;
   lock_next_foot_ = std::uint8_t(1 - which);
@@ -891,18 +890,16 @@ bool BodySolver::phase_locked_gait(SolveOutput& out) {
   last_stepped_ = std::uint8_t(which);
   // Free-running until the next maximum corrects it: the next lift-off one period later.
   lock_next_lift_s_ += lock_period_s_;
-  return true;
+  return GaitLock::handled;
 }
 
 void BodySolver::evaluate_gait(SolveOutput& out) {
   const SolverParams& p = params_;
-  bool locked = false;
-  if (p.gait_phase_lock) {
-    if (phase_locked_gait(out)) {
-      return;
-    }
-    locked = lock_is_on();
+  const GaitLock lock = p.gait_phase_lock ? phase_locked_gait(out) : GaitLock::unlocked;
+  if (lock == GaitLock::handled) {
+    return;
   }
+  const bool locked = lock == GaitLock::waiting;
   if (feet_[0].state != FootState::planted || feet_[1].state != FootState::planted ||
       cooldown_s_ > 0.f) {
     return;  // one foot always on the ground, as in the paper

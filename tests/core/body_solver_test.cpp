@@ -28,6 +28,13 @@ BodySolver calibrated_solver(const SolverParams& params = SolverParams::seed()) 
   return solver;
 }
 
+// Half a second of standing still where the solver was calibrated: the trunk spring settles.
+void stand(BodySolver& solver, SolveOutput& out) {
+  for (int tick = 0; tick < 30; ++tick) {
+    ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
+  }
+}
+
 // Leans the HMD slowly (0.3 m/s) towards `direction` (world, horizontal) until the first
 // step_started event; returns its foot, or nothing if no step started within 2 s. Slowly, so the
 // step starts just past θ = 10° with F_S near Q (Algorithm 2 then moves F_D, not F_S).
@@ -356,9 +363,7 @@ TEST(EmbodyBodyModel, LegSlackBendsTheStandingKneesForward) {
   params.leg_slack_ratio = 0.04f;
   BodySolver solver = calibrated_solver(params);
   SolveOutput out;
-  for (int tick = 0; tick < 30; ++tick) {
-    ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
-  }
+  ASSERT_NO_FATAL_FAILURE(stand(solver, out));
   const glm::vec3 forward{0.f, 0.f, -1.f};  // the user faces -Z
   for (const auto& [hip, knee, ankle] :
        {std::tuple{Joint::left_upper_leg, Joint::left_lower_leg, Joint::left_foot},
@@ -432,9 +437,7 @@ TEST(EmbodySwitches, HeelOffLiftsTheHeelAboutThePlantedToesInsteadOfDraggingTheF
   params.heel_off_max_m = 0.05f;
   BodySolver solver = calibrated_solver(params);
   SolveOutput out;
-  for (int tick = 0; tick < 30; ++tick) {
-    ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
-  }
+  ASSERT_NO_FATAL_FAILURE(stand(solver, out));
   const int toes[2] = {index_of(Joint::left_toes), index_of(Joint::right_toes)};
   const int ankles[2] = {index_of(Joint::left_foot), index_of(Joint::right_foot)};
   glm::vec3 toe0[2], ankle0[2];
@@ -481,9 +484,7 @@ TEST(EmbodyPosture, HandsHangingBehindTheEyesMoveThePelvisBack) {
 TEST(EmbodyBodyModel, JointCentreProportionsPutHeadNeckAndShouldersWhereCapturesHaveThem) {
   BodySolver solver = calibrated_solver(SolverParams::embody());
   SolveOutput out;
-  for (int tick = 0; tick < 30; ++tick) {
-    ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
-  }
+  ASSERT_NO_FATAL_FAILURE(stand(solver, out));
   const float h = solver.stature_m();
   EXPECT_NEAR(out.world[index_of(Joint::head)].position.y, 0.910f * h, 0.01f);
   EXPECT_NEAR(out.world[index_of(Joint::neck)].position.y, 0.865f * h, 0.01f);
@@ -497,9 +498,7 @@ TEST(EmbodyBodyModel, JointCentreProportionsPutHeadNeckAndShouldersWhereCaptures
 TEST(TrackingLoss, ResetsBothFeetForHalfASecondThenPlantsThemAtNeutral) {
   BodySolver solver = calibrated_solver();
   SolveOutput out;
-  for (int tick = 0; tick < 30; ++tick) {
-    ASSERT_EQ(solver.step(kDt, standing_input(), out), InputError::ok);
-  }
+  ASSERT_NO_FATAL_FAILURE(stand(solver, out));
   TrackingInput lost = standing_input();
   lost.valid_mask = kHmdValid | kRightValid;  // the left controller disappears
   ASSERT_EQ(solver.step(kDt, lost, out), InputError::ok);

@@ -145,8 +145,11 @@ class BodySolver {
   void advance_feet(float dt_s, SolveOutput& out);
   void evaluate_balance(SolveOutput& out);
   void evaluate_gait(SolveOutput& out);
-  // [embody] The phase-locked gait; false when it is not locked (the distance trigger decides).
-  bool phase_locked_gait(SolveOutput& out);
+  // [embody] The phase-locked gait: `handled` (a lift-off started, or a foot is still in the
+  // air), `waiting` (locked, no lift-off due: the distance trigger is only a widened backstop) or
+  // `unlocked` (the distance trigger decides as without the lock).
+  enum class GaitLock : std::uint8_t { unlocked, waiting, handled };
+  GaitLock phase_locked_gait(SolveOutput& out);
   bool lock_is_on() const;
   glm::vec3 gait_landing_target(int foot, float landing_in_s) const;
   float leg_reach_drop_m(const glm::vec3& hips_ws, const glm::quat& hips_rot) const;
