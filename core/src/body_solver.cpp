@@ -424,7 +424,6 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
       // peak counts once the height has fallen gait_bob_hysteresis_m below it, so wiggles
       // smaller than that are ignored and the peak's own time is known exactly (its age).
       lock_since_max_s_ += dt_s;
-      lock_next_lift_s_ -= dt_s;
       // The walking line: the HMD's path low-passed; the head sways off it towards the foot
       // that is planted.
       const glm::vec3 horizontal = flat(hmd.position_ws);
@@ -487,6 +486,15 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   const glm::vec3 heading = flat(hmd_forward - hmd_up * hmd_forward.y);
   if (glm::dot(heading, heading) > 1e-8f) {
     body_heading_ws_ = heading / glm::length(heading);
+  }
+  const bool hand_swing = params_.gait_hand_swing_min_m > 0.f;
+  if (params_.gait_phase_lock || hand_swing) {
+    lock_since_event_s_ += dt_s;
+    lock_next_lift_s_ -= dt_s;
+  }
+  hand_event_interval_s_ = 0.f;
+  if (hand_swing && (mask & kLeftValid) && (mask & kRightValid)) {
+    track_hand_swing(dt_s);
   }
 
   // --- Feet: advance steps and resets; a tracking loss resets both feet (§2.4.2). ---------------
@@ -591,11 +599,15 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     hips_ws_ = hips_target;
     hips_velocity_ws_ = glm::vec3(0.f);
   } else {
-    // Implicit Euler of x'' = k (target - x) - c x': unconditionally stable for any dt.
+    // Implicit Euler of x'' = k (target - x) - c (x' - f target'): unconditionally stable for
+    // any dt. f = 0 is the paper's spring; f > 0 [embody] removes the lag behind a moving target.
     const float k = p.trunk_stiffness;
     const float c = p.trunk_damping;
-    hips_velocity_ws_ = (hips_velocity_ws_ + (dt_s * k) * (hips_target - hips_ws_)) /
-                        (1.f + dt_s * c + dt_s * dt_s * k);
+    const glm::vec3 target_velocity =
+        (p.trunk_velocity_feedforward / dt_s) * (hips_target - prev_hips_target_ws_);
+    hips_velocity_ws_ =
+        (hips_velocity_ws_ + (dt_s * k) * (hips_target - hips_ws_) + (dt_s * c) * target_velocity) /
+        (1.f + dt_s * c + dt_s * dt_s * k);
     hips_ws_ += dt_s * hips_velocity_ws_;
     const glm::vec3 lag = hips_ws_ - hips_target;
     const float lag_m = glm::length(lag);
@@ -603,6 +615,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
       hips_ws_ = hips_target + lag * (p.trunk_max_lag_m / lag_m);
     }
   }
+  prev_hips_target_ws_ = hips_target;
 
   // --- Pose every joint (world space). -----------------------------------------------------------
   auto& w = out.world;
@@ -816,9 +829,93 @@ glm::vec3 BodySolver::gait_landing_target(int foot, float landing_in_s) const {
   return target;
 }
 
+void BodySolver::track_hand_swing(float dt_s) {
+  // [embody] Hand-swing gait phase: the extremes of the hands' fore-aft separation, found with
+  // the same hysteresis detector as the head-bob peaks (an extreme is confirmed once the signal
+  // is gait_hand_hysteresis_m past it, so its true time is known: its age).
+  const SolverParams& p = params_;
+  const auto wrist = [&](const Pose& c) {
+    return c.position_ws + c.orientation_ws * glm::vec3(0.f, 0.f, p.grip_to_wrist_m);
+  };
+  const float separation = glm::dot(flat(wrist(last_left_) - wrist(last_right_)), body_heading_ws_);
+  hand_centre_m_ = first_step_ ? separation
+                               : hand_centre_m_ + (separation - hand_centre_m_) *
+                                                      (dt_s / (p.gait_hand_centre_tau_s + dt_s));
+  const float v = separation - hand_centre_m_;
+  hand_extreme_age_s_ += dt_s;
+  hand_since_extreme_s_ += dt_s;
+  const bool past = hand_seeking_max_ ? hand_extreme_m_ - v >= p.gait_hand_hysteresis_m
+                                      : v - hand_extreme_m_ >= p.gait_hand_hysteresis_m;
+  if (hand_seeking_max_ ? v >= hand_extreme_m_ : v <= hand_extreme_m_) {
+    hand_extreme_m_ = v;
+    hand_extreme_age_s_ = 0.f;
+  } else if (past) {
+    const float interval = hand_since_extreme_s_ - hand_extreme_age_s_;
+    if (std::fabs(hand_extreme_m_ - hand_previous_m_) >= p.gait_hand_swing_min_m &&
+        glm::length(hmd_velocity_ws_) >= p.gait_lock_min_speed_mps) {
+      // The left hand forward (a maximum): the right leg is forward, its foot landing.
+      hand_event_interval_s_ = std::max(interval, 1e-3f);
+      hand_event_foot_ = hand_seeking_max_ ? 1 : 0;
+    }
+    hand_previous_m_ = hand_extreme_m_;
+    hand_since_extreme_s_ = hand_extreme_age_s_;
+    hand_seeking_max_ = !hand_seeking_max_;
+    hand_extreme_m_ = v;
+    hand_extreme_age_s_ = 0.f;
+  }
+}
+
+void BodySolver::hand_swing_event() {
+  // A hand extreme names the foot that lands (hand_event_foot_) and when: gait_hand_lag_s after
+  // the extreme. The time between extremes is a step period.
+  const SolverParams& p = params_;
+  lock_since_event_s_ = hand_since_extreme_s_;
+  // As with the head-bob peaks, the lock holds only after regular beats (gait_lock_tolerance).
+  const bool regular =
+      std::fabs(hand_event_interval_s_ - lock_period_s_) <= p.gait_lock_tolerance * lock_period_s_;
+  lock_regular_peaks_ = regular ? std::uint8_t(std::min(lock_regular_peaks_ + 1, 255)) : 0;
+  if (hand_event_interval_s_ > 0.3f && hand_event_interval_s_ < 1.f) {
+    lock_period_s_ += 0.5f * (std::clamp(hand_event_interval_s_, 0.3f, 0.9f) - lock_period_s_);
+  }
+  const float swing = p.gait_swing_share * lock_period_s_;
+  // Walking backwards the foot forward of the body is the trailing one: the other one lands.
+  const glm::vec3 travel = flat(hmd_velocity_ws_);
+  const bool backwards = glm::dot(travel, body_heading_ws_) < 0.f;
+  const int landing = backwards ? 1 - hand_event_foot_ : hand_event_foot_;
+  // When the foot should land, from now: negative when the extreme was confirmed after that
+  // (the schedule keeps the true beat; a foot still in the air lands as soon as it can).
+  const float beat_in = p.gait_hand_lag_s - hand_since_extreme_s_;
+  const float land_in = std::max(beat_in, 0.04f);
+  FootRuntime& lander = feet_[landing];
+  FootRuntime& other = feet_[1 - landing];
+  // In phase, the landing foot is the leading one (along the direction of travel).
+  const bool lander_leads = glm::dot(flat(lander.position_ws - other.position_ws), travel) >= 0.f;
+  if (lander.state == FootState::stepping) {
+    // Re-timed to land on the beat (never faster than a tenth of a second: no teleporting feet).
+    lander.speed_modifier = std::max(1.f - lander.t, 0.f) / std::max(land_in, 0.1f);
+    lock_next_foot_ = std::uint8_t(1 - landing);
+    lock_next_lift_s_ = beat_in + lock_period_s_ - swing;
+  } else if (!lander_leads) {
+    // Out of phase: this foot is still behind. It steps next, as soon as both feet are down.
+    lock_next_foot_ = std::uint8_t(landing);
+    lock_next_lift_s_ = 0.f;
+  } else if (other.state == FootState::stepping) {
+    // It landed early and the other foot is already swinging: that one lands one period after
+    // this beat, then this foot is next.
+    other.speed_modifier = std::max(1.f - other.t, 0.f) / std::max(beat_in + lock_period_s_, 0.1f);
+    lock_next_foot_ = std::uint8_t(landing);
+    lock_next_lift_s_ = beat_in + 2.f * lock_period_s_ - swing;
+  } else {
+    // It landed early: the other foot lifts so that it lands one period after this beat.
+    lock_next_foot_ = std::uint8_t(1 - landing);
+    lock_next_lift_s_ = beat_in + lock_period_s_ - swing;
+  }
+  lock_scheduled_ = true;
+}
+
 bool BodySolver::lock_is_on() const {
   const SolverParams& p = params_;
-  return lock_since_max_s_ < p.gait_lock_timeout_periods * lock_period_s_ &&
+  return lock_since_event_s_ < p.gait_lock_timeout_periods * lock_period_s_ &&
          glm::length(hmd_velocity_ws_) >= p.gait_lock_min_speed_mps &&
          (p.gait_lock_tolerance <= 0.f || lock_regular_peaks_ >= 2);
 }
@@ -826,7 +923,12 @@ bool BodySolver::lock_is_on() const {
 BodySolver::GaitLock BodySolver::phase_locked_gait(SolveOutput& out) {
   const SolverParams& p = params_;
   const float swing_s = p.gait_swing_share * lock_period_s_;
-  if (lock_max_interval_s_ > 0.f) {
+  if (hand_event_interval_s_ > 0.f) {
+    hand_swing_event();
+  } else if (lock_max_interval_s_ > 0.f &&
+             (p.gait_hand_swing_min_m <= 0.f ||
+              hand_since_extreme_s_ >= p.gait_lock_timeout_periods * lock_period_s_)) {
+    lock_since_event_s_ = lock_since_max_s_;
     // A maximum: the period follows the time between maxima (half-way, against one odd step).
     // Regular peaks are a gait; irregular ones (a head that nods at heel strike, looking round)
     // are not trusted until they settle.
@@ -895,7 +997,8 @@ BodySolver::GaitLock BodySolver::phase_locked_gait(SolveOutput& out) {
 
 void BodySolver::evaluate_gait(SolveOutput& out) {
   const SolverParams& p = params_;
-  const GaitLock lock = p.gait_phase_lock ? phase_locked_gait(out) : GaitLock::unlocked;
+  const GaitLock lock = p.gait_phase_lock || p.gait_hand_swing_min_m > 0.f ? phase_locked_gait(out)
+                                                                           : GaitLock::unlocked;
   if (lock == GaitLock::handled) {
     return;
   }

@@ -36,6 +36,9 @@ SolverParams SolverParams::embody() {
   p.gait_bob_delay_s = 0.154f;
   // heel_off_max_m, knee_bend_drop_m and leg_slack_ratio stay 0 and gait_phase_lock false:
   // measured, they cost more than they saved on the ten clips (docs/solver.md, items 11-13).
+  // trunk_velocity_feedforward and the hand-swing gait phase stay off: their preset
+  // (tools/eval/presets/hand-swing.json) is better on the clips but limps when the hands are
+  // still (docs/solver.md, items 15-17).
   return p;
 }
 
@@ -69,6 +72,8 @@ namespace {
 #name, &SolverParams::name   \
   }
 constexpr SolverParamFloat kFloatFields[] = {
+    // One field per line, so that a new field is a one-line change.
+    // clang-format off
     EMBODY_FLOAT_FIELD(eye_height_ratio),
     EMBODY_FLOAT_FIELD(grip_to_wrist_m),
     EMBODY_FLOAT_FIELD(theta_trigger_rad),
@@ -84,6 +89,7 @@ constexpr SolverParamFloat kFloatFields[] = {
     EMBODY_FLOAT_FIELD(trunk_stiffness),
     EMBODY_FLOAT_FIELD(trunk_damping),
     EMBODY_FLOAT_FIELD(trunk_max_lag_m),
+    EMBODY_FLOAT_FIELD(trunk_velocity_feedforward),
     EMBODY_FLOAT_FIELD(hip_hinge_max_m),
     EMBODY_FLOAT_FIELD(crouch_hips_back_factor),
     EMBODY_FLOAT_FIELD(max_stance_width_m),
@@ -118,6 +124,11 @@ constexpr SolverParamFloat kFloatFields[] = {
     EMBODY_FLOAT_FIELD(gait_lock_tolerance),
     EMBODY_FLOAT_FIELD(gait_bob_hysteresis_m),
     EMBODY_FLOAT_FIELD(gait_sway_tau_s),
+    EMBODY_FLOAT_FIELD(gait_hand_swing_min_m),
+    EMBODY_FLOAT_FIELD(gait_hand_lag_s),
+    EMBODY_FLOAT_FIELD(gait_hand_hysteresis_m),
+    EMBODY_FLOAT_FIELD(gait_hand_centre_tau_s),
+    // clang-format on
 };
 #undef EMBODY_FLOAT_FIELD
 #define EMBODY_BOOL_FIELD(name) \
@@ -169,7 +180,7 @@ ParamsError validate(const SolverParams& p) {
     return ParamsError::bad_check_distance;
   }
   if (p.gait_swing_share <= 0.f || p.gait_swing_share > 1.f || p.gait_stance_lead_share > 2.f ||
-      p.leg_slack_ratio > 0.1f) {
+      p.leg_slack_ratio > 0.1f || p.trunk_velocity_feedforward > 1.f) {
     return ParamsError::out_of_range;
   }
   return ParamsError::ok;

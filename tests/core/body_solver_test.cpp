@@ -308,9 +308,22 @@ std::vector<std::pair<int, StepEvent>> walk_with_peaks(BodySolver& solver, Solve
   return events;
 }
 
-TEST(EmbodyGait, PhaseLockCentresEachSwingOnAHeadBobPeak) {
+// The embody preset with the head-bob phase lock on and the lock's own values as item 13 of
+// docs/solver.md describes them (the header's defaults, which the hand-swing preset re-tunes).
+SolverParams head_bob_lock_params() {
   SolverParams params = SolverParams::embody();
+  const SolverParams defaults;
   params.gait_phase_lock = true;
+  params.gait_hand_swing_min_m = 0.f;
+  params.gait_lock_tolerance = defaults.gait_lock_tolerance;
+  params.gait_lock_timeout_periods = defaults.gait_lock_timeout_periods;
+  params.gait_lock_min_speed_mps = defaults.gait_lock_min_speed_mps;
+  params.gait_stance_lead_share = defaults.gait_stance_lead_share;
+  return params;
+}
+
+TEST(EmbodyGait, PhaseLockCentresEachSwingOnAHeadBobPeak) {
+  SolverParams params = head_bob_lock_params();
   params.gait_sway_tau_s = 0.f;  // no sway in this script: alternation picks the foot
   params.gait_swing_share = 0.8f;
   const float period_s = 0.6f;
@@ -338,8 +351,7 @@ TEST(EmbodyGait, PhaseLockCentresEachSwingOnAHeadBobPeak) {
 }
 
 TEST(EmbodyGait, WithoutAPeakThePhaseLockLetsGoAndStandingTakesNoStep) {
-  SolverParams params = SolverParams::embody();
-  params.gait_phase_lock = true;
+  const SolverParams params = head_bob_lock_params();
   BodySolver solver = calibrated_solver(params);
   SolveOutput out;
   (void)walk_with_peaks(solver, out, 0.6f);
@@ -356,6 +368,78 @@ TEST(EmbodyGait, WithoutAPeakThePhaseLockLetsGoAndStandingTakesNoStep) {
   EXPECT_EQ(late_steps, 0);
   EXPECT_EQ(out.feet[0].state, FootState::planted);
   EXPECT_EQ(out.feet[1].state, FootState::planted);
+}
+
+// Walks 5 s along -Z at 1.1 m/s, the hands swinging 15 cm forward and back in counter-phase with
+// a stride of 2 * step_s: the left hand is furthest forward at k * 2 step_s (left_first) or half a
+// stride later. Returns the step_landed events with their time.
+std::vector<std::pair<float, StepEvent>> walk_swinging_hands(BodySolver& solver, SolveOutput& out,
+                                                             float step_s, bool left_first) {
+  std::vector<std::pair<float, StepEvent>> landings;
+  for (int tick = 0; tick < 300; ++tick) {
+    const float t = kDt * float(tick);
+    const float z = -(t < 0.5f ? 1.1f * t * t : 1.1f * (t - 0.25f));
+    TrackingInput in = standing_input(0.f, z);
+    const float swing = 0.15f * std::cos(3.14159265f * t / step_s) * (left_first ? 1.f : -1.f);
+    in.left_controller.position_ws.z -= swing;  // forward is -Z
+    in.right_controller.position_ws.z += swing;
+    EXPECT_EQ(solver.step(kDt, in, out), InputError::ok);
+    for (int e = 0; e < out.event_count; ++e) {
+      if (out.events[e].kind == StepEventKind::step_landed) {
+        landings.emplace_back(t, out.events[e]);
+      }
+    }
+  }
+  return landings;
+}
+
+TEST(EmbodyGait, HandSwingNamesTheFootThatLandsAndWhen) {
+  SolverParams params = SolverParams::embody();
+  params.gait_hand_swing_min_m = 0.1f;
+  params.gait_hand_lag_s = 0.1f;
+  params.gait_lock_tolerance = 0.f;
+  // A walking swing share. At the hand-swing preset's 0.95 (almost no double support) a walk that
+  // starts on the wrong foot is not brought into phase within these 5 s (docs/solver.md item 16).
+  params.gait_swing_share = 0.8f;
+  const float step_s = 0.6f;
+  for (const bool left_first : {true, false}) {
+    BodySolver solver = calibrated_solver(params);
+    SolveOutput out;
+    const auto landings = walk_swinging_hands(solver, out, step_s, left_first);
+    // Once the lock has caught the phase (within two strides, even when the distance trigger had
+    // started with the other foot), each landing comes about gait_hand_lag_s after a hand
+    // extreme, and it is the foot opposite the forward hand: the right one after the left hand's.
+    int checked = 0;
+    for (const auto& [t, event] : landings) {
+      if (t < 2.5f) {
+        continue;
+      }
+      const int extreme = int(std::lround((t - 0.1f) / step_s));
+      EXPECT_NEAR(t, float(extreme) * step_s + 0.1f, 0.12f) << "landing at " << t;
+      const bool left_hand_forward = (extreme % 2 == 0) == left_first;
+      EXPECT_EQ(event.foot, left_hand_forward ? Foot::right : Foot::left) << "landing at " << t;
+      ++checked;
+    }
+    EXPECT_GE(checked, 4) << (left_first ? "left first" : "right first");
+    EXPECT_TRUE(test::all_finite(out));
+  }
+}
+
+TEST(EmbodyGait, HandsHeldStillLeaveTheGaitToTheDistanceTrigger) {
+  SolverParams params = SolverParams::embody();
+  params.gait_hand_swing_min_m = 0.1f;
+  BodySolver with_hands = calibrated_solver(params);
+  BodySolver without = calibrated_solver(SolverParams::embody());
+  SolveOutput a, b;
+  for (int tick = 0; tick < 300; ++tick) {
+    const float t = kDt * float(tick);
+    const TrackingInput in = standing_input(0.f, -(t < 0.5f ? 1.1f * t * t : 1.1f * (t - 0.25f)));
+    ASSERT_EQ(with_hands.step(kDt, in, a), InputError::ok);
+    ASSERT_EQ(without.step(kDt, in, b), InputError::ok);
+    ASSERT_EQ(a.event_count, b.event_count) << "tick " << tick;
+  }
+  EXPECT_VEC3_NEAR(a.feet[0].position_ws, b.feet[0].position_ws, 1e-6f);
+  EXPECT_VEC3_NEAR(a.feet[1].position_ws, b.feet[1].position_ws, 1e-6f);
 }
 
 TEST(EmbodyBodyModel, LegSlackBendsTheStandingKneesForward) {
@@ -732,6 +816,36 @@ TEST(Trunk, SpringDamperSettlesWithoutOvershootAtEveryDt) {
     settled[k++] = out.world[0].position;
   }
   EXPECT_VEC3_NEAR(settled[0], settled[1], 1e-3f);
+}
+
+// Walking at a constant 1.2 m/s along -Z: how far the pelvis trails the neck, minus that distance
+// standing (the seed's trunk hangs straight below the neck, so only the spring's lag is left).
+float pelvis_lag_walking_m(float feedforward) {
+  SolverParams params = SolverParams::seed();
+  params.trunk_velocity_feedforward = feedforward;
+  BodySolver solver = calibrated_solver(params);
+  SolveOutput out;
+  float lag = 0.f;
+  for (int tick = 0; tick < 180; ++tick) {
+    const float t = kDt * float(tick);
+    EXPECT_EQ(solver.step(kDt, standing_input(0.f, t < 1.f ? 0.f : -1.2f * (t - 1.f)), out),
+              InputError::ok);
+    const float neck_ahead = out.world[0].position.z - out.world[index_of(Joint::neck)].position.z;
+    if (tick == 59) {
+      lag = -neck_ahead;  // standing: the reference
+    }
+    if (tick == 179) {
+      lag += neck_ahead;
+    }
+  }
+  return lag;
+}
+
+TEST(Trunk, VelocityFeedForwardRemovesThePelvisLagBehindAWalkingHead) {
+  // The critically damped spring (ω = 40 rad/s) trails a ramp by 2 v / ω = 6 cm.
+  EXPECT_NEAR(pelvis_lag_walking_m(0.f), 0.06f, 0.01f);
+  EXPECT_NEAR(pelvis_lag_walking_m(1.f), 0.f, 0.005f);
+  EXPECT_NEAR(pelvis_lag_walking_m(0.5f), 0.03f, 0.007f);
 }
 
 // --- Determinism ---------------------------------------------------------------------------

@@ -57,6 +57,9 @@ TEST(SolverParams, RejectsSharesAndSlackOutsideTheirRange) {
   p = SolverParams::embody();
   p.leg_slack_ratio = 0.2f;
   EXPECT_EQ(validate(p), ParamsError::out_of_range);
+  p = SolverParams::embody();
+  p.trunk_velocity_feedforward = 1.5f;  // more than the target's own velocity: it would overshoot
+  EXPECT_EQ(validate(p), ParamsError::out_of_range);
   EXPECT_EQ(to_string(ParamsError::out_of_range), "out_of_range");
 }
 

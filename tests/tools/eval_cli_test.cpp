@@ -1,4 +1,5 @@
 // embody-eval end to end: a tiny MB-named BVH written here, bad files, usage errors.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -77,9 +78,14 @@ TEST_F(EvalCli, EvaluatesATinyMbNamedClipAndWritesJsonAndDump) {
   std::string header, line;
   std::getline(csv, header);
   EXPECT_EQ(header.rfind("clip,tick,t_s,cap_pelvis_x,", 0), 0u);
+  // The solver's input follows the joints: HMD and controllers, position and quaternion.
+  EXPECT_NE(header.find(",sol_rightWrist_z,hmd_x,hmd_y,hmd_z,hmd_qw,"), std::string::npos);
+  EXPECT_TRUE(header.ends_with(",right_qx,right_qy,right_qz")) << header;
+  const auto fields = [](const std::string& s) { return std::count(s.begin(), s.end(), ',') + 1; };
   std::size_t rows = 0;
   while (std::getline(csv, line)) {
     ++rows;
+    EXPECT_EQ(fields(line), fields(header)) << "row " << rows;
   }
   EXPECT_EQ(rows, 120u);  // 239 intervals at 120 fps -> 120 ticks at 60 Hz
 }

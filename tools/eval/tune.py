@@ -50,6 +50,11 @@ SEARCHED = {
     "hmd_speed_filter_tau_s": (0.02, 0.3),
     "gait_bob_trigger_factor": (1.0, 5.0),
     "gait_sway_tau_s": (0.0, 1.0),
+    "gait_hand_swing_min_m": (0.02, 0.25),
+    "gait_hand_lag_s": (0.0, 0.3),
+    "gait_hand_hysteresis_m": (0.01, 0.08),
+    "gait_hand_centre_tau_s": (0.3, 3.0),
+    "trunk_velocity_feedforward": (0.0, 1.0),
 }
 
 

@@ -143,6 +143,7 @@ int main(int argc, char** argv) {
       result.info = capture.info;
       result.eye_height_m = capture.eye_height_m;
       result.captured = capture.joints;
+      result.tracking = capture.tracking;
       result.solved = solve_capture(capture, params);
       result.metrics = compute_metrics(result.captured, result.solved, tick_hz);
       results.push_back(std::move(result));

@@ -134,8 +134,15 @@ void write_dump(std::ostream& out, const std::vector<ClipResult>& results, doubl
       }
     }
   }
+  // What the solver was given: position (m) and orientation (unit quaternion w, x, y, z) of the
+  // HMD and both controllers, world space.
+  for (const char* device : {"hmd", "left", "right"}) {
+    for (const char* field : {"x", "y", "z", "qw", "qx", "qy", "qz"}) {
+      out << ',' << device << '_' << field;
+    }
+  }
   out << '\n';
-  char buffer[64];
+  char buffer[96];
   for (const ClipResult& r : results) {
     const std::size_t n = std::min(r.captured.size(), r.solved.size());
     for (std::size_t t = 0; t < n; ++t) {
@@ -146,6 +153,17 @@ void write_dump(std::ostream& out, const std::vector<ClipResult>& results, doubl
           std::snprintf(buffer, sizeof buffer, ",%.5f,%.5f,%.5f", p.x, p.y, p.z);
           out << buffer;
         }
+      }
+      if (t < r.tracking.size()) {
+        const TrackedTick& tick = r.tracking[t];
+        for (const DevicePose* d : {&tick.hmd, &tick.left, &tick.right}) {
+          std::snprintf(buffer, sizeof buffer, ",%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.6f", d->position.x,
+                        d->position.y, d->position.z, d->rotation.w, d->rotation.x, d->rotation.y,
+                        d->rotation.z);
+          out << buffer;
+        }
+      } else {
+        out << ",,,,,,,,,,,,,,,,,,,,,";
       }
       out << '\n';
     }

@@ -151,6 +151,8 @@ class BodySolver {
   enum class GaitLock : std::uint8_t { unlocked, waiting, handled };
   GaitLock phase_locked_gait(SolveOutput& out);
   bool lock_is_on() const;
+  void track_hand_swing(float dt_s);
+  void hand_swing_event();
   glm::vec3 gait_landing_target(int foot, float landing_in_s) const;
   float leg_reach_drop_m(const glm::vec3& hips_ws, const glm::quat& hips_rot) const;
   void start_step(Foot foot, const glm::vec3& target_ws, SolveOutput& out);
@@ -215,10 +217,21 @@ class BodySolver {
   std::uint8_t lock_regular_peaks_ = 0;  // peaks in a row whose interval matched the period
   glm::vec3 lock_sway_centre_ws_{0.f};   // low-passed horizontal HMD position (the walking line)
   bool lock_sway_left_ = false;          // at the last peak the head was left of that line
+  float lock_since_event_s_ = 10.f;      // time since the gait event the lock last used
+  // [embody] hand-swing gait phase (gait_hand_swing_min_m).
+  float hand_centre_m_ = 0.f;          // low-passed fore-aft hand separation
+  float hand_extreme_m_ = 0.f;         // the running extreme of the separation about its centre
+  float hand_extreme_age_s_ = 0.f;     // time since that running extreme
+  float hand_previous_m_ = 0.f;        // the last confirmed extreme before it
+  float hand_since_extreme_s_ = 10.f;  // time since the last confirmed extreme (the true one)
+  bool hand_seeking_max_ = true;
+  float hand_event_interval_s_ = 0.f;  // > 0 on the tick a counted extreme is confirmed
+  std::uint8_t hand_event_foot_ = 0;   // the foot that lands after it
 
   // Trunk spring-damper state.
   glm::vec3 hips_ws_{0.f};
   glm::vec3 hips_velocity_ws_{0.f};
+  glm::vec3 prev_hips_target_ws_{0.f};  // [embody] for the trunk's velocity feed-forward
   glm::vec3 prev_com_ws_{0.f};
   glm::vec3 com_velocity_ws_{0.f};
 

@@ -80,6 +80,10 @@ struct SolverParams {
   // damped (c = 2ω).
   float trunk_stiffness = 1600.f;
   float trunk_damping = 80.f;
+  // [embody] Share of the target's own velocity the damping lets through: the damper acts on
+  // x' - share * target' instead of x', so a pelvis following a head that walks at constant
+  // speed no longer trails it by 2 v / ω (6 cm at 1.2 m/s with the seed's spring). 0 = off.
+  float trunk_velocity_feedforward = 0.f;
   // The hips never lag their target by more than this, metres (keeps the trunk length sane).
   float trunk_max_lag_m = 0.15f;
 
@@ -201,6 +205,21 @@ struct SolverParams {
   // (the default: on the ten clips the sway picked the wrong foot too often, docs/solver.md).
   float gait_sway_tau_s = 0.f;
 
+  // --- [embody] Hand-swing gait phase (docs/solver.md, "Hand-swing gait phase") ----------------
+  // Walking arms swing against the legs: the left hand is furthest forward about when the right
+  // foot lands. With gait_hand_swing_min_m > 0 (and gait_step_duration_s > 0), each extreme of
+  // the hands' fore-aft separation (left wrist minus right wrist along the heading, about its
+  // centre low-passed over gait_hand_centre_tau_s) that lies at least gait_hand_swing_min_m from
+  // the extreme before it re-times the phase-locked gait, and says which foot lands: the one
+  // opposite the forward hand, gait_hand_lag_s after the extreme. Its period is the time between
+  // extremes. The head-bob peaks of gait_phase_lock are then used only while the hands are quiet
+  // (no extreme for gait_lock_timeout_periods periods). Both controllers must be tracked.
+  // 0 = off.
+  float gait_hand_swing_min_m = 0.f;
+  float gait_hand_lag_s = 0.09f;
+  float gait_hand_hysteresis_m = 0.03f;  // an extreme counts once the separation is this past it
+  float gait_hand_centre_tau_s = 1.f;
+
   // The paper's values (FIELD.md §1 readings).
   static SolverParams seed() { return SolverParams{}; }
   // Our preset: the seed with the [embody] switches on (a later tuning pass fits them to mocap).
@@ -215,7 +234,8 @@ enum class ParamsError : std::uint8_t {
   bad_step_duration,   // max_step_duration_s <= 0 or reset_duration_s < 0
   bad_check_distance,  // check distances <= 0
   bad_calibration_mode,
-  out_of_range,  // a share or ratio outside its documented range (gait shares, leg slack)
+  out_of_range,  // a share or ratio outside its documented range (gait shares, leg slack,
+                 // trunk velocity feed-forward)
 };
 std::string_view to_string(ParamsError error);
 ParamsError validate(const SolverParams& params);

@@ -19,6 +19,7 @@ struct ClipResult {
   ClipMetrics metrics;
   std::vector<JointPositions> captured;  // per tick
   std::vector<JointPositions> solved;    // per tick
+  std::vector<TrackedTick> tracking;     // per tick: what the solver was given (HMD, wrists)
 };
 
 // One row per clip, then the mean over clips; the legend follows the table.
