@@ -1014,14 +1014,17 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
   const glm::vec3 velocity = flat(hmd_velocity_ws_);
   float best_score = 0.f;
   int best = -1;
+  float scores[2] = {0.f, 0.f};
   float duration = p.gait_step_duration_s;
   float landing_s = duration;  // when the real foot will be down again, from now
   float trigger = std::max(p.gait_trigger_m, 1e-3f);
+  bool bob_timed = false;
   if (locked) {
     trigger *= p.gait_bob_trigger_factor;  // the phase lock times the steps; this is a backstop
   } else if (p.gait_bob_min_m > 0.f && bob_since_min_s_ < 1.f) {
     // Walking with a head bob: steps start at the bob's minima, lasting most of a period.
     if (bob_pending_s_ >= -0.3f && bob_pending_s_ <= 0.f) {
+      bob_timed = true;
       trigger = 0.05f;
       landing_s = std::max(bob_period_s_ - p.gait_bob_delay_s + bob_pending_s_, 0.25f);
       duration = std::clamp(p.gait_bob_step_share * landing_s, 0.2f, 0.6f);
@@ -1041,10 +1044,19 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
     if (f == last_stepped_) {
       score *= 0.7f;  // alternate feet when both would step
     }
+    scores[f] = score;
     if (score > best_score) {
       best_score = score;
       best = f;
     }
+  }
+  if (p.gait_trailing_foot_on_bob && bob_timed && glm::dot(velocity, velocity) > 0.0625f) {
+    // [embody] The minimum starts the trailing foot's step: the one furthest behind along the
+    // direction of travel. A foot that landed ahead of its spot is passed by the body; stepping
+    // it again would be a limp.
+    const float behind0 = glm::dot(feet_[0].position_ws - feet_[1].position_ws, velocity);
+    best = behind0 < 0.f ? 0 : 1;
+    best_score = scores[best];
   }
   if (best < 0 || best_score <= 1.f) {
     return;

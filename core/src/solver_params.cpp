@@ -9,36 +9,49 @@ SolverParams SolverParams::embody() {
   // Fitted against data/mocap with embody-eval (docs/solver.md, "Embody improvements"; the second
   // tuning round searched the gait, turn, stance and posture values jointly, scored at
   // 30, 60 and 90 Hz so that they do not hang on one tick rate; the third round, with
-  // tools/eval/tune.py, moved the stance, turn, trunk-twist, crouch and step-size values).
-  p.max_step_height_m = 0.093f;     // apex 4.6 cm: the seed's 0.5 * |step| is a high knee lift
-  p.hmd_speed_filter_tau_s = 0.1f;  // §3.3: low-pass instead of raw frame differences
-  p.hmd_speed_horizontal = true;    // nodding is not walking
-  p.crouch_pelvis_share = 0.631f;
-  p.crouch_dead_zone_m = 0.044f;
-  p.hunch_from_hands_gain = 1.128f;
-  p.max_stance_width_m = 0.496f;  // §3.4.1: "doing a split"
-  p.turn_in_place_rad = 0.584f;   // 33°
+  // tools/eval/tune.py, moved the stance, turn, trunk-twist, crouch and step-size values; the
+  // fourth added the trunk's velocity feed-forward, the hand-swing gait phase and the trailing
+  // foot on a head-bob minimum, and re-fitted everything with them). The values are the
+  // search's, unrounded: near its optimum the gait is chaotic (docs/solver.md item 17).
+  p.max_step_height_m = 0.1842f;        // apex 9 cm: the seed's 0.5 * |step| is a high knee lift
+  p.hmd_speed_filter_tau_s = 0.1239f;   // §3.3: low-pass instead of raw frame differences
+  p.hmd_speed_horizontal = true;        // nodding is not walking
+  p.trunk_velocity_feedforward = 1.0f;  // the pelvis keeps up with a walking head
+  p.crouch_pelvis_share = 0.7184f;
+  p.crouch_dead_zone_m = 0.0437f;
+  p.hunch_from_hands_gain = 1.6501f;
+  p.max_stance_width_m = 0.5034f;  // §3.4.1: "doing a split"
+  p.turn_in_place_rad = 0.8715f;   // 50°
   p.foot_yaw_follows_body = true;
-  p.turn_heading_tau_s = 2.325f;
-  p.step_cooldown_s = 0.079f;
-  p.max_step_length_m = 0.797f;
+  p.turn_heading_tau_s = 2.6528f;
+  p.step_cooldown_s = 0.0217f;
+  p.max_step_length_m = 0.7885f;
   p.joint_centre_proportions = true;
-  p.gait_step_duration_s = 0.289f;
+  p.gait_step_duration_s = 0.5806f;
   p.gait_trigger_m = 0.324f;
   p.gait_predict_s = 0.006f;
-  p.gait_lead_s = 0.268f;
-  p.hips_yaw_feet_weight = 0.193f;
+  p.gait_lead_s = 0.2423f;
+  p.hips_yaw_feet_weight = 0.3914f;
   p.step_easing = true;
-  p.stance_width_m = 0.256f;  // VRIK's footDistance is 0.3 m
+  p.stance_width_m = 0.2494f;  // VRIK's footDistance is 0.3 m
   p.gait_bob_min_m = 0.004f;
-  p.gait_bob_trigger_factor = 3.349f;
+  p.gait_bob_trigger_factor = 1.0333f;
   p.gait_bob_step_share = 0.757f;
   p.gait_bob_delay_s = 0.154f;
+  p.gait_trailing_foot_on_bob = true;  // no limp with a long landing lead
+  // Hand-swing gait phase: the hands' counter-swing re-times the steps and names the landing
+  // foot; the phase lock's shares and gates below are the ones it runs with.
+  p.gait_hand_swing_min_m = 0.2018f;
+  p.gait_hand_lag_s = 0.0531f;
+  p.gait_hand_hysteresis_m = 0.0576f;
+  p.gait_hand_centre_tau_s = 1.7149f;
+  p.gait_swing_share = 0.9519f;
+  p.gait_stance_lead_share = 0.1586f;
+  p.gait_lock_timeout_periods = 2.6876f;
+  p.gait_lock_min_speed_mps = 0.6519f;
+  p.gait_lock_tolerance = 0.086f;
   // heel_off_max_m, knee_bend_drop_m and leg_slack_ratio stay 0 and gait_phase_lock false:
   // measured, they cost more than they saved on the ten clips (docs/solver.md, items 11-13).
-  // trunk_velocity_feedforward and the hand-swing gait phase stay off: their preset
-  // (tools/eval/presets/hand-swing.json) is better on the clips but limps when the hands are
-  // still (docs/solver.md, items 15-17).
   return p;
 }
 
@@ -136,11 +149,9 @@ constexpr SolverParamFloat kFloatFields[] = {
 #name, &SolverParams::name  \
   }
 constexpr SolverParamBool kBoolFields[] = {
-    EMBODY_BOOL_FIELD(reset_on_tracking_loss),
-    EMBODY_BOOL_FIELD(hmd_speed_horizontal),
-    EMBODY_BOOL_FIELD(foot_yaw_follows_body),
-    EMBODY_BOOL_FIELD(joint_centre_proportions),
-    EMBODY_BOOL_FIELD(step_easing),
+    EMBODY_BOOL_FIELD(reset_on_tracking_loss),   EMBODY_BOOL_FIELD(hmd_speed_horizontal),
+    EMBODY_BOOL_FIELD(foot_yaw_follows_body),    EMBODY_BOOL_FIELD(gait_trailing_foot_on_bob),
+    EMBODY_BOOL_FIELD(joint_centre_proportions), EMBODY_BOOL_FIELD(step_easing),
     EMBODY_BOOL_FIELD(gait_phase_lock),
 };
 #undef EMBODY_BOOL_FIELD

@@ -319,6 +319,8 @@ SolverParams head_bob_lock_params() {
   params.gait_lock_timeout_periods = defaults.gait_lock_timeout_periods;
   params.gait_lock_min_speed_mps = defaults.gait_lock_min_speed_mps;
   params.gait_stance_lead_share = defaults.gait_stance_lead_share;
+  // The backstop between peaks (the distance trigger, widened by this factor) as item 13 had it.
+  params.gait_bob_trigger_factor = 3.349f;
   return params;
 }
 

@@ -159,6 +159,10 @@ struct SolverParams {
   float gait_bob_step_share = 0.85f;
   float gait_bob_delay_s = 0.1f;  // the minimum is a heel strike; the other foot lifts this later
   float gait_bob_trigger_factor = 2.f;
+  // [embody] A bob-timed step is the trailing foot's (the one furthest behind along the direction
+  // of travel), not the one furthest from its spot: with a long landing lead the foot that has
+  // just landed ahead is the furthest, and stepping it again is a limp. false = furthest foot.
+  bool gait_trailing_foot_on_bob = false;
   // Lateral distance between the feet's neutral spots, metres; 0 = the hip joints' width.
   float stance_width_m = 0.f;
   // The pelvis' heading is this mix of the feet's mean heading and the HMD's (0 = the HMD's,
