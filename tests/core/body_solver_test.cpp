@@ -288,6 +288,34 @@ TEST(EmbodyGait, WalkingAlternatesFeetWithFewLongStepsLandingAheadOfThePelvis) {
   EXPECT_TRUE(test::all_finite(out));
 }
 
+int same_foot_repeats(const std::vector<StepEvent>& steps) {
+  int repeats = 0;
+  for (std::size_t i = 1; i < steps.size(); ++i) {
+    repeats += steps[i].foot == steps[i - 1].foot;
+  }
+  return repeats;
+}
+
+TEST(EmbodyGait, AHeadBobMinimumStepsTheTrailingFootSoALongLeadDoesNotLimp) {
+  // A long landing lead puts the foot that has just landed far ahead of its spot; picked by
+  // distance, it would step again at the next minimum.
+  SolverParams params = SolverParams::embody();
+  params.gait_lead_s = 0.342f;
+  params.gait_step_duration_s = 0.289f;
+  params.gait_bob_trigger_factor = 2.954f;
+  int repeats[2];
+  for (const bool trailing : {false, true}) {
+    params.gait_trailing_foot_on_bob = trailing;
+    BodySolver solver = calibrated_solver(params);
+    SolveOutput out;
+    const std::vector<StepEvent> steps = walk_with_head_bob(solver, out);
+    EXPECT_GE(steps.size(), 5u);
+    repeats[trailing] = same_foot_repeats(steps);
+  }
+  EXPECT_GE(repeats[0], 1);  // the limp the switch is there for
+  EXPECT_EQ(repeats[1], 0);
+}
+
 // Walks 5 s along -Z at 1.1 m/s with a 1 cm head bob whose peaks come every `period_s` (one per
 // step, as a walking head's); returns the step_started events with their tick.
 std::vector<std::pair<int, StepEvent>> walk_with_peaks(BodySolver& solver, SolveOutput& out,
