@@ -865,14 +865,37 @@ void BodySolver::track_hand_swing(float dt_s) {
   }
 }
 
+void BodySolver::retarget_step(int which, float land_in_s) {
+  // A re-timed swing lands somewhere else: where the pelvis will be then, plus the lead. The
+  // Bézier is re-based so that the foot does not jump: with u the eased parameter now, the new
+  // start P0' solves B(u) = (1-u)² P0' + 2u(1-u) P1' + u² P2' = the foot's position. Late in the
+  // swing (u > 0.75) that would fling the foot, so the target is kept.
+  FootRuntime& foot = feet_[which];
+  const float u = params_.step_easing ? smoothstep01(foot.t) : foot.t;
+  if (u > 0.75f) {
+    return;
+  }
+  glm::vec3 target = gait_landing_target(which, land_in_s);
+  target.y = ground_y_m_;
+  glm::vec3 apex = 0.5f * (foot.start_ws + target);
+  apex.y = foot.apex_ws.y;
+  const float a = 1.f - u;
+  foot.start_ws = (foot.position_ws - (2.f * u * a) * apex - (u * u) * target) / (a * a);
+  foot.apex_ws = apex;
+  foot.target_ws = target;
+}
+
 void BodySolver::hand_swing_event() {
   // A hand extreme names the foot that lands (hand_event_foot_) and when: gait_hand_lag_s after
   // the extreme. The time between extremes is a step period.
   const SolverParams& p = params_;
   lock_since_event_s_ = hand_since_extreme_s_;
-  // As with the head-bob peaks, the lock holds only after regular beats (gait_lock_tolerance).
-  const bool regular =
-      std::fabs(hand_event_interval_s_ - lock_period_s_) <= p.gait_lock_tolerance * lock_period_s_;
+  // The lock holds only after regular beats (gait_lock_tolerance): two intervals in a row, each
+  // within the tolerance of the one before (not of the smoothed period, which needs several beats
+  // to settle on a slow walk).
+  const bool regular = std::fabs(hand_event_interval_s_ - hand_previous_interval_s_) <=
+                       p.gait_lock_tolerance * hand_previous_interval_s_;
+  hand_previous_interval_s_ = hand_event_interval_s_;
   lock_regular_peaks_ = regular ? std::uint8_t(std::min(lock_regular_peaks_ + 1, 255)) : 0;
   if (hand_event_interval_s_ > 0.3f && hand_event_interval_s_ < 1.f) {
     lock_period_s_ += 0.5f * (std::clamp(hand_event_interval_s_, 0.3f, 0.9f) - lock_period_s_);
@@ -893,6 +916,7 @@ void BodySolver::hand_swing_event() {
   if (lander.state == FootState::stepping) {
     // Re-timed to land on the beat (never faster than a tenth of a second: no teleporting feet).
     lander.speed_modifier = std::max(1.f - lander.t, 0.f) / std::max(land_in, 0.1f);
+    retarget_step(landing, std::max(land_in, 0.1f));
     lock_next_foot_ = std::uint8_t(1 - landing);
     lock_next_lift_s_ = beat_in + lock_period_s_ - swing;
   } else if (!lander_leads) {
@@ -903,6 +927,7 @@ void BodySolver::hand_swing_event() {
     // It landed early and the other foot is already swinging: that one lands one period after
     // this beat, then this foot is next.
     other.speed_modifier = std::max(1.f - other.t, 0.f) / std::max(beat_in + lock_period_s_, 0.1f);
+    retarget_step(1 - landing, std::max(beat_in + lock_period_s_, 0.1f));
     lock_next_foot_ = std::uint8_t(landing);
     lock_next_lift_s_ = beat_in + 2.f * lock_period_s_ - swing;
   } else {

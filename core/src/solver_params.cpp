@@ -13,24 +13,24 @@ SolverParams SolverParams::embody() {
   // fourth added the trunk's velocity feed-forward, the hand-swing gait phase and the trailing
   // foot on a head-bob minimum, and re-fitted everything with them). The values are the
   // search's, unrounded: near its optimum the gait is chaotic (docs/solver.md item 17).
-  p.max_step_height_m = 0.1842f;        // apex 9 cm: the seed's 0.5 * |step| is a high knee lift
-  p.hmd_speed_filter_tau_s = 0.1239f;   // §3.3: low-pass instead of raw frame differences
+  p.max_step_height_m = 0.16f;          // apex 8 cm: the seed's 0.5 * |step| is a high knee lift
+  p.hmd_speed_filter_tau_s = 0.0968f;   // §3.3: low-pass instead of raw frame differences
   p.hmd_speed_horizontal = true;        // nodding is not walking
   p.trunk_velocity_feedforward = 1.0f;  // the pelvis keeps up with a walking head
-  p.crouch_pelvis_share = 0.7184f;
-  p.crouch_dead_zone_m = 0.0437f;
-  p.hunch_from_hands_gain = 1.6501f;
-  p.max_stance_width_m = 0.5034f;  // §3.4.1: "doing a split"
-  p.turn_in_place_rad = 0.8715f;   // 50°
+  p.crouch_pelvis_share = 0.7109f;
+  p.crouch_dead_zone_m = 0.0532f;
+  p.hunch_from_hands_gain = 2.0f;
+  p.max_stance_width_m = 0.4774f;  // §3.4.1: "doing a split"
+  p.turn_in_place_rad = 0.6116f;   // 35°
   p.foot_yaw_follows_body = true;
-  p.turn_heading_tau_s = 2.6528f;
+  p.turn_heading_tau_s = 2.4338f;
   p.step_cooldown_s = 0.0217f;
-  p.max_step_length_m = 0.7885f;
+  p.max_step_length_m = 0.6665f;
   p.joint_centre_proportions = true;
-  p.gait_step_duration_s = 0.5806f;
+  p.gait_step_duration_s = 0.5567f;
   p.gait_trigger_m = 0.324f;
   p.gait_predict_s = 0.006f;
-  p.gait_lead_s = 0.2423f;
+  p.gait_lead_s = 0.2399f;
   p.hips_yaw_feet_weight = 0.3914f;
   p.step_easing = true;
   p.stance_width_m = 0.2494f;  // VRIK's footDistance is 0.3 m
@@ -41,15 +41,15 @@ SolverParams SolverParams::embody() {
   p.gait_trailing_foot_on_bob = true;  // no limp with a long landing lead
   // Hand-swing gait phase: the hands' counter-swing re-times the steps and names the landing
   // foot; the phase lock's shares and gates below are the ones it runs with.
-  p.gait_hand_swing_min_m = 0.2018f;
-  p.gait_hand_lag_s = 0.0531f;
-  p.gait_hand_hysteresis_m = 0.0576f;
-  p.gait_hand_centre_tau_s = 1.7149f;
-  p.gait_swing_share = 0.9519f;
-  p.gait_stance_lead_share = 0.1586f;
-  p.gait_lock_timeout_periods = 2.6876f;
-  p.gait_lock_min_speed_mps = 0.6519f;
-  p.gait_lock_tolerance = 0.086f;
+  p.gait_hand_swing_min_m = 0.0957f;
+  p.gait_hand_lag_s = 0.0553f;
+  p.gait_hand_hysteresis_m = 0.0538f;
+  p.gait_hand_centre_tau_s = 1.7226f;
+  p.gait_swing_share = 0.7492f;
+  p.gait_stance_lead_share = 0.2309f;
+  p.gait_lock_timeout_periods = 1.15f;
+  p.gait_lock_min_speed_mps = 0.7f;
+  p.gait_lock_tolerance = 0.1279f;
   // heel_off_max_m, knee_bend_drop_m and leg_slack_ratio stay 0 and gait_phase_lock false:
   // measured, they cost more than they saved on the ten clips (docs/solver.md, items 11-13).
   return p;

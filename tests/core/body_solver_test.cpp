@@ -404,8 +404,10 @@ TEST(EmbodyGait, WithoutAPeakThePhaseLockLetsGoAndStandingTakesNoStep) {
 // a stride of 2 * step_s: the left hand is furthest forward at k * 2 step_s (left_first) or half a
 // stride later. Returns the step_landed events with their time.
 std::vector<std::pair<float, StepEvent>> walk_swinging_hands(BodySolver& solver, SolveOutput& out,
-                                                             float step_s, bool left_first) {
+                                                             float step_s, bool left_first,
+                                                             float* max_foot_move_m = nullptr) {
   std::vector<std::pair<float, StepEvent>> landings;
+  glm::vec3 last[2] = {out.feet[0].position_ws, out.feet[1].position_ws};
   for (int tick = 0; tick < 300; ++tick) {
     const float t = kDt * float(tick);
     const float z = -(t < 0.5f ? 1.1f * t * t : 1.1f * (t - 0.25f));
@@ -419,6 +421,13 @@ std::vector<std::pair<float, StepEvent>> walk_swinging_hands(BodySolver& solver,
         landings.emplace_back(t, out.events[e]);
       }
     }
+    for (int f = 0; f < 2; ++f) {
+      if (max_foot_move_m != nullptr && tick > 0) {
+        *max_foot_move_m =
+            std::max(*max_foot_move_m, glm::length(out.feet[f].position_ws - last[f]));
+      }
+      last[f] = out.feet[f].position_ws;
+    }
   }
   return landings;
 }
@@ -428,14 +437,18 @@ TEST(EmbodyGait, HandSwingNamesTheFootThatLandsAndWhen) {
   params.gait_hand_swing_min_m = 0.1f;
   params.gait_hand_lag_s = 0.1f;
   params.gait_lock_tolerance = 0.f;
-  // A walking swing share. At the hand-swing preset's 0.95 (almost no double support) a walk that
-  // starts on the wrong foot is not brought into phase within these 5 s (docs/solver.md item 16).
+  // A walking swing share (a swing of 0.95 of a step, almost no double support, leaves a walk that
+  // starts on the wrong foot out of phase for the whole 5 s; docs/solver.md item 16).
   params.gait_swing_share = 0.8f;
   const float step_s = 0.6f;
   for (const bool left_first : {true, false}) {
     BodySolver solver = calibrated_solver(params);
     SolveOutput out;
-    const auto landings = walk_swinging_hands(solver, out, step_s, left_first);
+    float max_move_m = 0.f;
+    const auto landings = walk_swinging_hands(solver, out, step_s, left_first, &max_move_m);
+    // Re-timed swings are re-aimed without a jump: the fastest tick of a foot is a quick landing
+    // (at most 15 cm in a tick; without the re-based curve it was 23 cm).
+    EXPECT_LT(max_move_m, 0.15f);
     // Once the lock has caught the phase (within two strides, even when the distance trigger had
     // started with the other foot), each landing comes about gait_hand_lag_s after a hand
     // extreme, and it is the foot opposite the forward hand: the right one after the left hand's.
@@ -585,14 +598,15 @@ TEST(EmbodyPosture, HandsHangingBehindTheEyesMoveThePelvisBack) {
     ASSERT_EQ(solver.step(kDt, in, out), InputError::ok);
   }
   const float upright = out.world[0].position.z - out.world[index_of(Joint::head)].position.z;
-  // Bent over a ball: the hands hang 0.2 m further behind the eyes.
-  in.left_controller.position_ws.z += 0.2f;
-  in.right_controller.position_ws.z += 0.2f;
+  // Bent over a ball: the hands hang 0.1 m further behind the eyes (gain x 0.1 m stays below the
+  // lean's limit of 0.7 trunk lengths).
+  in.left_controller.position_ws.z += 0.1f;
+  in.right_controller.position_ws.z += 0.1f;
   for (int tick = 0; tick < 120; ++tick) {
     ASSERT_EQ(solver.step(kDt, in, out), InputError::ok);
   }
   const float bent = out.world[0].position.z - out.world[index_of(Joint::head)].position.z;
-  EXPECT_NEAR(bent - upright, params.hunch_from_hands_gain * 0.2f, 0.05f);
+  EXPECT_NEAR(bent - upright, params.hunch_from_hands_gain * 0.1f, 0.03f);
 }
 
 TEST(EmbodyBodyModel, JointCentreProportionsPutHeadNeckAndShouldersWhereCapturesHaveThem) {

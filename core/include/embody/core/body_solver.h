@@ -153,6 +153,7 @@ class BodySolver {
   bool lock_is_on() const;
   void track_hand_swing(float dt_s);
   void hand_swing_event();
+  void retarget_step(int foot, float land_in_s);
   glm::vec3 gait_landing_target(int foot, float landing_in_s) const;
   float leg_reach_drop_m(const glm::vec3& hips_ws, const glm::quat& hips_rot) const;
   void start_step(Foot foot, const glm::vec3& target_ws, SolveOutput& out);
@@ -225,8 +226,9 @@ class BodySolver {
   float hand_previous_m_ = 0.f;        // the last confirmed extreme before it
   float hand_since_extreme_s_ = 10.f;  // time since the last confirmed extreme (the true one)
   bool hand_seeking_max_ = true;
-  float hand_event_interval_s_ = 0.f;  // > 0 on the tick a counted extreme is confirmed
-  std::uint8_t hand_event_foot_ = 0;   // the foot that lands after it
+  float hand_event_interval_s_ = 0.f;      // > 0 on the tick a counted extreme is confirmed
+  float hand_previous_interval_s_ = 10.f;  // the interval of the counted extreme before
+  std::uint8_t hand_event_foot_ = 0;       // the foot that lands after it
 
   // Trunk spring-damper state.
   glm::vec3 hips_ws_{0.f};
