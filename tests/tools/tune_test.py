@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """tools/eval/tune.py end to end: a three-iteration search on two clips writes a parameter file
-that embody-eval accepts, --freeze keeps a field where it started, and bad options are refused.
+that embody-eval accepts, --freeze keeps a field where it started, --sensitivity moves each field
+by a share of its value, and bad options are refused.
 
     python3 tests/tools/tune_test.py EMBODY_EVAL_BINARY
 """
@@ -53,7 +54,19 @@ def main():
         none = subprocess.run([sys.executable, TUNE, "--eval", eval_bin, "--clips", empty,
                                "--out", out], capture_output=True, text=True, check=False)
         assert none.returncode != 0 and "no .bvh clips" in none.stderr, none.stderr
-        print("tune.py: search, --freeze, output file and errors OK")
+        sens = subprocess.run(
+            [sys.executable, TUNE, "--eval", eval_bin, "--clips", clips, "--start", start,
+             "--rates", "60", "--min-wins", "0", "--sensitivity", "0.05"],
+            capture_output=True, text=True, check=False)
+        assert sens.returncode == 0, sens.stderr
+        assert "stance_width_m 0.315: score" in sens.stdout, sens.stdout  # 0.3 moved by +5 %
+        assert "stance_width_m 0.285: score" in sens.stdout, sens.stdout
+        assert "sensitivity 0.05: " in sens.stdout and " moves, median |change| " in sens.stdout, \
+            sens.stdout
+        no_out = subprocess.run([sys.executable, TUNE, "--eval", eval_bin, "--clips", clips],
+                                capture_output=True, text=True, check=False)
+        assert no_out.returncode != 0 and "--out is needed" in no_out.stderr, no_out.stderr
+        print("tune.py: search, --freeze, --sensitivity, output file and errors OK")
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

@@ -106,6 +106,33 @@ def score(eval_bin, clips, params, seeds, rates, min_wins, win_penalty):
     return total / len(rates), "; ".join(detail)
 
 
+def sensitivity(args, clips, start, preset, seeds, rates, start_score):
+    """Each searched field moved by -share and +share of its value, one at a time."""
+    changes = []
+    for name, (lo, hi) in SEARCHED.items():
+        value = start.get(name, preset[name])
+        if value == 0:
+            continue  # a switch that is off: no relative move
+        for sign in (-1.0, 1.0):
+            cand = dict(start)
+            cand[name] = round(value * (1.0 + sign * args.sensitivity), 6)
+            s, detail = score(args.eval, clips, cand, seeds, rates, args.min_wins,
+                              args.win_penalty)
+            if s == float("inf"):
+                print(f"{name} {cand[name]:g}: refused by embody-eval", flush=True)
+                continue
+            changes.append(s - start_score)
+            print(f"{name} {cand[name]:g}: score {s:+.3f} ({s - start_score:+.3f})  ({detail})",
+                  flush=True)
+    if not changes:
+        return
+    ordered = sorted(abs(c) for c in changes)
+    worse = sum(1 for c in changes if c > 0.5)
+    print(f"sensitivity {args.sensitivity:g}: {len(changes)} moves, median |change| "
+          f"{ordered[len(ordered) // 2]:.3f}, largest {ordered[-1]:.3f}, "
+          f"{worse} worse by more than 0.5")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -120,8 +147,14 @@ def main():
     ap.add_argument("--freeze", default="",
                     help="comma-separated searched fields to leave at their start value")
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--out", required=True, help="where the best overrides are written")
+    ap.add_argument("--out", help="where the best overrides are written (needed for a search)")
+    ap.add_argument("--sensitivity", type=float, metavar="SHARE",
+                    help="instead of searching, move each searched field of the start preset by "
+                         "-SHARE and +SHARE of its value (e.g. 0.05) and print how the score, the "
+                         "mean lower body and the wins change")
     args = ap.parse_args()
+    if args.out is None and args.sensitivity is None:
+        sys.exit("tune.py: --out is needed for a search (or give --sensitivity SHARE)")
 
     clips = sorted(os.path.join(args.clips, f) for f in os.listdir(args.clips)
                    if f.endswith(".bvh"))
@@ -145,6 +178,9 @@ def main():
         os.unlink(pf.name)
     best_score, best_detail = score(args.eval, clips, best, seeds, rates, args.min_wins, args.win_penalty)
     print(f"start: {best_score:.3f}  ({best_detail})", flush=True)
+    if args.sensitivity is not None:
+        sensitivity(args, clips, best, preset, seeds, rates, best_score)
+        return
     rng = random.Random(args.seed)
     frozen = {n for n in args.freeze.split(",") if n}
     unknown = frozen - set(SEARCHED)
