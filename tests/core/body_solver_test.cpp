@@ -892,6 +892,23 @@ TEST(Trunk, VelocityFeedForwardRemovesThePelvisLagBehindAWalkingHead) {
   EXPECT_NEAR(pelvis_lag_walking_m(0.5f), 0.03f, 0.007f);
 }
 
+TEST(Trunk, ATeleportedHeadDoesNotFlingThePelvisPastIt) {
+  // VR locomotion teleports: the HMD jumps 3 m in one tick. The feed-forward sees a 180 m/s
+  // target for that tick; the pelvis must still end up under the head, not beyond it.
+  BodySolver solver = calibrated_solver(SolverParams::embody());
+  SolveOutput out;
+  ASSERT_NO_FATAL_FAILURE(stand(solver, out));
+  float farthest_past_m = 0.f;
+  for (int tick = 0; tick < 120; ++tick) {
+    ASSERT_EQ(solver.step(kDt, standing_input(0.f, -3.f), out), InputError::ok);
+    const float z = out.world[0].position.z;
+    farthest_past_m = std::max(farthest_past_m, -3.f - z);  // beyond the head along -Z
+  }
+  EXPECT_LT(farthest_past_m, 0.05f) << farthest_past_m;  // measured 1.4 cm
+  EXPECT_NEAR(out.world[0].position.z, out.world[index_of(Joint::neck)].position.z, 0.12f);
+  EXPECT_TRUE(test::all_finite(out));
+}
+
 // --- Determinism ---------------------------------------------------------------------------
 
 std::uint64_t fnv1a(std::uint64_t hash, float value) {

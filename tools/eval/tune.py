@@ -31,7 +31,7 @@ SEARCHED = {
     "gait_stance_lead_share": (0.1, 1.5),
     "gait_bob_hysteresis_m": (0.002, 0.015),
     "gait_lock_timeout_periods": (1.0, 3.0),
-    "gait_lock_min_speed_mps": (0.1, 0.7),
+    "gait_lock_min_speed_mps": (0.1, 1.0),
     "gait_lock_tolerance": (0.05, 0.5),
     "gait_step_duration_s": (0.15, 0.6),
     "gait_trigger_m": (0.1, 0.6),
