@@ -700,6 +700,15 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     }
     const glm::vec3 pole =
         foot_rot * glm::vec3(0.f, 0.f, 1.f) + body_rot * glm::vec3(0.f, 0.f, 1.f);
+    if (p.leg_ik_softness_m > 0.f) {
+      // [embody] Soft IK: near full extension the knee keeps a little bend instead of popping.
+      const glm::vec3 reach = ankle_target - hip_ws;
+      const float distance = glm::length(reach);
+      const float soft = soft_reach_m(distance, thigh_m_ + shank_m_, p.leg_ik_softness_m);
+      if (soft < distance) {
+        ankle_target = hip_ws + reach * (soft / distance);
+      }
+    }
     const TwoBoneIkResult ik =
         solve_two_bone_ik(hip_ws, ankle_target, thigh_m_, shank_m_, pole, -kUp);
     if (!ik.reached) {

@@ -13,20 +13,21 @@ SolverParams SolverParams::embody() {
   // fourth added the trunk's velocity feed-forward, the hand-swing gait phase and the trailing
   // foot on a head-bob minimum, and re-fitted everything with them). The values are the
   // search's, unrounded: near its optimum the gait is chaotic (docs/solver.md item 17).
-  p.max_step_height_m = 0.16f;          // apex 8 cm: the seed's 0.5 * |step| is a high knee lift
+  p.max_step_height_m = 0.0702f;        // apex 3.5 cm: the seed's 0.5 * |step| is a high knee lift
   p.hmd_speed_filter_tau_s = 0.0968f;   // §3.3: low-pass instead of raw frame differences
   p.hmd_speed_horizontal = true;        // nodding is not walking
   p.trunk_velocity_feedforward = 1.0f;  // the pelvis keeps up with a walking head
   p.crouch_pelvis_share = 0.7109f;
   p.crouch_dead_zone_m = 0.0532f;
   p.hunch_from_hands_gain = 2.0f;
-  p.max_stance_width_m = 0.4774f;  // §3.4.1: "doing a split"
-  p.turn_in_place_rad = 0.6116f;   // 35°
+  p.max_stance_width_m = 0.5236f;  // §3.4.1: "doing a split"
+  p.turn_in_place_rad = 0.5685f;   // 33°
   p.foot_yaw_follows_body = true;
   p.turn_heading_tau_s = 2.4338f;
   p.step_cooldown_s = 0.0217f;
   p.max_step_length_m = 0.6665f;
   p.joint_centre_proportions = true;
+  p.leg_ik_softness_m = 0.0473f;  // soft leg IK: no knee pop at full extension
   p.gait_step_duration_s = 0.5567f;
   p.gait_trigger_m = 0.324f;
   p.gait_predict_s = 0.006f;
@@ -130,6 +131,7 @@ constexpr SolverParamFloat kFloatFields[] = {
     EMBODY_FLOAT_FIELD(heel_off_max_m),
     EMBODY_FLOAT_FIELD(knee_bend_drop_m),
     EMBODY_FLOAT_FIELD(leg_slack_ratio),
+    EMBODY_FLOAT_FIELD(leg_ik_softness_m),
     EMBODY_FLOAT_FIELD(gait_swing_share),
     EMBODY_FLOAT_FIELD(gait_stance_lead_share),
     EMBODY_FLOAT_FIELD(gait_lock_timeout_periods),

@@ -184,6 +184,9 @@ struct SolverParams {
   // Optical-capture skeletons measure about 6 % of the leg more than the straight-leg height
   // (docs/solver.md). 0 = straight legs (paper).
   float leg_slack_ratio = 0.f;
+  // [embody] Soft leg IK (soft_reach_m): within this distance of full extension the legs keep a
+  // little knee bend instead of snapping straight, metres. 0 = off (hard IK, the paper).
+  float leg_ik_softness_m = 0.f;
 
   // --- [embody] Phase-locked gait (docs/solver.md, "Phase-locked gait") -------------------------
   // A walking head is highest in the middle of each swing (the other leg is upright under the

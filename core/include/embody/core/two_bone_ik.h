@@ -23,4 +23,12 @@ TwoBoneIkResult solve_two_bone_ik(const glm::vec3& root_ws, const glm::vec3& tar
                                   float upper_m, float lower_m, const glm::vec3& pole_dir_ws,
                                   const glm::vec3& fallback_axis_ws, float tolerance_m = 1e-4f);
 
+// [embody] Soft IK (A. Jones, "Soft IK", 2011): the reach a chain of length `chain_m` is given
+// for a target `distance_m` away. Closer than `chain_m - softness_m` it is the distance itself;
+// beyond, it approaches the full length exponentially (chain - s + s (1 - e^(-(d - chain + s) /
+// s))), so the middle joint never snaps straight as the target passes full extension (a knee
+// "pop"), at the price of ending up to 1 - 1/e of `softness_m` short when the target is exactly at
+// full reach. softness_m <= 0 returns `distance_m`.
+float soft_reach_m(float distance_m, float chain_m, float softness_m);
+
 }  // namespace embody::core
