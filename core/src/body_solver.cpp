@@ -391,6 +391,13 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     last_right_ = input.right_controller;
   }
   const Pose& hmd = last_hmd_;
+  // The wrists behind the controllers' grips (held poses when a controller is not tracked), once
+  // per tick for the hunch, the hand swing and the arms.
+  const glm::vec3 wrist_ws[2] = {
+      last_left_.position_ws +
+          last_left_.orientation_ws * glm::vec3(0.f, 0.f, params_.grip_to_wrist_m),
+      last_right_.position_ws +
+          last_right_.orientation_ws * glm::vec3(0.f, 0.f, params_.grip_to_wrist_m)};
 
   // §2.4.1: HMD speed = |current - previous| / dt, optionally horizontal and low-passed (§3.3).
   glm::vec3 hmd_delta = hmd.position_ws - prev_hmd_position_ws_;
@@ -494,7 +501,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   }
   hand_event_interval_s_ = 0.f;
   if (hand_swing && (mask & kLeftValid) && (mask & kRightValid)) {
-    track_hand_swing(dt_s);
+    track_hand_swing(dt_s, wrist_ws[0], wrist_ws[1]);
   }
 
   // --- Feet: advance steps and resets; a tracking loss resets both feet (§2.4.2). ---------------
@@ -565,9 +572,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
       if ((mask & (side == 0 ? kLeftValid : kRightValid)) == 0) {
         continue;
       }
-      const Pose& c = side == 0 ? last_left_ : last_right_;
-      const glm::vec3 wrist =
-          c.position_ws + c.orientation_ws * glm::vec3(0.f, 0.f, p.grip_to_wrist_m);
+      const glm::vec3& wrist = wrist_ws[side];
       if (wrist.y < shoulder_y) {
         sum += glm::dot(flat(hmd.position_ws - wrist), body_forward);
         ++count;
@@ -648,8 +653,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     glm::vec3 wrist_target;
     glm::quat hand_rot;
     if (tracked) {
-      wrist_target = controller.position_ws +
-                     controller.orientation_ws * glm::vec3(0.f, 0.f, p.grip_to_wrist_m);
+      wrist_target = wrist_ws[side];
       hand_rot = controller.orientation_ws * hand_from_grip(which);
     } else {
       // Untracked: the arm hangs relaxed at the side.
@@ -838,15 +842,13 @@ glm::vec3 BodySolver::gait_landing_target(int foot, float landing_in_s) const {
   return target;
 }
 
-void BodySolver::track_hand_swing(float dt_s) {
+void BodySolver::track_hand_swing(float dt_s, const glm::vec3& left_wrist_ws,
+                                  const glm::vec3& right_wrist_ws) {
   // [embody] Hand-swing gait phase: the extremes of the hands' fore-aft separation, found with
   // the same hysteresis detector as the head-bob peaks (an extreme is confirmed once the signal
   // is gait_hand_hysteresis_m past it, so its true time is known: its age).
   const SolverParams& p = params_;
-  const auto wrist = [&](const Pose& c) {
-    return c.position_ws + c.orientation_ws * glm::vec3(0.f, 0.f, p.grip_to_wrist_m);
-  };
-  const float separation = glm::dot(flat(wrist(last_left_) - wrist(last_right_)), body_heading_ws_);
+  const float separation = glm::dot(flat(left_wrist_ws - right_wrist_ws), body_heading_ws_);
   hand_centre_m_ = first_step_ ? separation
                                : hand_centre_m_ + (separation - hand_centre_m_) *
                                                       (dt_s / (p.gait_hand_centre_tau_s + dt_s));

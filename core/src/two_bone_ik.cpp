@@ -51,12 +51,4 @@ TwoBoneIkResult solve_two_bone_ik(const glm::vec3& root_ws, const glm::vec3& tar
   return result;
 }
 
-float soft_reach_m(float distance_m, float chain_m, float softness_m) {
-  const float hard = chain_m - softness_m;
-  if (softness_m <= 0.f || distance_m <= hard) {
-    return distance_m;
-  }
-  return hard + softness_m * (1.f - std::exp(-(distance_m - hard) / softness_m));
-}
-
 }  // namespace embody::core

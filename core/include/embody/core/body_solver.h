@@ -151,7 +151,8 @@ class BodySolver {
   enum class GaitLock : std::uint8_t { unlocked, waiting, handled };
   GaitLock phase_locked_gait(SolveOutput& out);
   bool lock_is_on() const;
-  void track_hand_swing(float dt_s);
+  void track_hand_swing(float dt_s, const glm::vec3& left_wrist_ws,
+                        const glm::vec3& right_wrist_ws);
   void hand_swing_event();
   void retarget_step(int foot, float land_in_s);
   glm::vec3 gait_landing_target(int foot, float landing_in_s) const;

@@ -1,6 +1,8 @@
 // Analytic two-bone IK (law of cosines) with a pole vector, for arms and legs.
 #pragma once
 
+#include <cmath>
+
 #include <glm/vec3.hpp>
 
 namespace embody::core {
@@ -29,6 +31,12 @@ TwoBoneIkResult solve_two_bone_ik(const glm::vec3& root_ws, const glm::vec3& tar
 // s))), so the middle joint never snaps straight as the target passes full extension (a knee
 // "pop"), at the price of ending up to 1 - 1/e of `softness_m` short when the target is exactly at
 // full reach. softness_m <= 0 returns `distance_m`.
-float soft_reach_m(float distance_m, float chain_m, float softness_m);
+inline float soft_reach_m(float distance_m, float chain_m, float softness_m) {
+  const float hard = chain_m - softness_m;
+  if (softness_m <= 0.f || distance_m <= hard) {
+    return distance_m;
+  }
+  return hard + softness_m * (1.f - std::exp(-(distance_m - hard) / softness_m));
+}
 
 }  // namespace embody::core
