@@ -1077,6 +1077,19 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
       const float yaw = std::fabs(signed_angle_about_up(feet_[f].heading_ws, turn_heading_ws_));
       score = std::max(score, yaw / p.turn_in_place_rad);
     }
+    if (p.gait_unreachable_step_m > 0.f && glm::length(velocity) >= p.gait_lock_min_speed_mps) {
+      // [embody] Walking (gait_lock_min_speed_mps), a planted foot the leg cannot reach steps: it
+      // would hang in the air behind the body.
+      const int upper_leg = f == 0 ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg);
+      const glm::vec3 hip =
+          hips_ws_ + heading_rotation(hips_heading_ws_) * rest_offsets_ls_[upper_leg];
+      const glm::vec3 ankle =
+          feet_[f].position_ws + kUp * (-(rest_offsets_ls_[upper_leg + 3].y) / 0.7f);
+      const float beyond = glm::length(ankle - hip) - (thigh_m_ + shank_m_);
+      if (beyond > p.gait_unreachable_step_m) {
+        score = std::max(score, 1.01f + beyond);
+      }
+    }
     if (f == last_stepped_) {
       score *= 0.7f;  // alternate feet when both would step
     }

@@ -13,7 +13,7 @@ SolverParams SolverParams::embody() {
   // fourth added the trunk's velocity feed-forward, the hand-swing gait phase and the trailing
   // foot on a head-bob minimum, and re-fitted everything with them). The values are the
   // search's, unrounded: near its optimum the gait is chaotic (docs/solver.md item 17).
-  p.max_step_height_m = 0.0702f;        // apex 3.5 cm: the seed's 0.5 * |step| is a high knee lift
+  p.max_step_height_m = 0.05f;          // apex 2.5 cm: the seed's 0.5 * |step| is a high knee lift
   p.hmd_speed_filter_tau_s = 0.0968f;   // §3.3: low-pass instead of raw frame differences
   p.hmd_speed_horizontal = true;        // nodding is not walking
   p.trunk_velocity_feedforward = 1.0f;  // the pelvis keeps up with a walking head
@@ -27,7 +27,7 @@ SolverParams SolverParams::embody() {
   p.step_cooldown_s = 0.0217f;
   p.max_step_length_m = 0.6665f;
   p.joint_centre_proportions = true;
-  p.leg_ik_softness_m = 0.0473f;  // soft leg IK: no knee pop at full extension
+  p.leg_ik_softness_m = 0.0515f;  // soft leg IK: no knee pop at full extension
   p.gait_step_duration_s = 0.5567f;
   p.gait_trigger_m = 0.324f;
   p.gait_predict_s = 0.006f;
@@ -46,8 +46,9 @@ SolverParams SolverParams::embody() {
   p.gait_hand_lag_s = 0.0553f;
   p.gait_hand_hysteresis_m = 0.0538f;
   p.gait_hand_centre_tau_s = 1.7226f;
+  p.gait_unreachable_step_m = 0.0481f;  // a foot the leg cannot reach steps
   p.gait_swing_share = 0.7492f;
-  p.gait_stance_lead_share = 0.2309f;
+  p.gait_stance_lead_share = 0.2502f;
   p.gait_lock_timeout_periods = 1.15f;
   p.gait_lock_min_speed_mps = 0.7f;
   p.gait_lock_tolerance = 0.1279f;
@@ -143,6 +144,7 @@ constexpr SolverParamFloat kFloatFields[] = {
     EMBODY_FLOAT_FIELD(gait_hand_lag_s),
     EMBODY_FLOAT_FIELD(gait_hand_hysteresis_m),
     EMBODY_FLOAT_FIELD(gait_hand_centre_tau_s),
+    EMBODY_FLOAT_FIELD(gait_unreachable_step_m),
     // clang-format on
 };
 #undef EMBODY_FLOAT_FIELD

@@ -288,6 +288,40 @@ TEST(EmbodyGait, WalkingAlternatesFeetWithFewLongStepsLandingAheadOfThePelvis) {
   EXPECT_TRUE(test::all_finite(out));
 }
 
+TEST(EmbodyGait, AFootTheLegCannotReachStepsInsteadOfBeingLeftBehind) {
+  // The head glides 1 m forward at walking speed (0.9 m/s, above gait_lock_min_speed_mps) with
+  // the distance trigger out of the way (5 m): only the reach rule can make a foot step. Where
+  // are the feet, along the walk, when the head stops?
+  const auto glide = [](float unreachable_m, int& steps, float& feet_behind_m) {
+    SolverParams params = SolverParams::embody();
+    params.gait_trigger_m = 5.f;
+    params.gait_bob_min_m = 0.f;
+    params.gait_unreachable_step_m = unreachable_m;
+    BodySolver solver = calibrated_solver(params);
+    SolveOutput out;
+    ASSERT_NO_FATAL_FAILURE(stand(solver, out));
+    steps = 0;
+    for (int tick = 0; tick < 67; ++tick) {
+      ASSERT_EQ(solver.step(kDt, standing_input(0.f, -0.9f * kDt * float(tick)), out),
+                InputError::ok);
+      for (int e = 0; e < out.event_count; ++e) {
+        steps += out.events[e].kind == StepEventKind::step_started;
+      }
+    }
+    // Forward is -Z: how far the feet's midpoint is behind the pelvis.
+    feet_behind_m =
+        0.5f * (out.feet[0].position_ws.z + out.feet[1].position_ws.z) - out.world[0].position.z;
+  };
+  int steps_off = 0, steps_on = 0;
+  float behind_off = 0.f, behind_on = 0.f;
+  ASSERT_NO_FATAL_FAILURE(glide(0.f, steps_off, behind_off));
+  ASSERT_NO_FATAL_FAILURE(glide(0.05f, steps_on, behind_on));
+  EXPECT_EQ(steps_off, 0);
+  EXPECT_GT(behind_off, 0.8f);  // both feet still where the walk began (0.94 m)
+  EXPECT_GE(steps_on, 2);
+  EXPECT_LT(behind_on, 0.45f);  // 0.33 m: the feet came along
+}
+
 int same_foot_repeats(const std::vector<StepEvent>& steps) {
   int repeats = 0;
   for (std::size_t i = 1; i < steps.size(); ++i) {
@@ -347,8 +381,10 @@ SolverParams head_bob_lock_params() {
   params.gait_lock_timeout_periods = defaults.gait_lock_timeout_periods;
   params.gait_lock_min_speed_mps = defaults.gait_lock_min_speed_mps;
   params.gait_stance_lead_share = defaults.gait_stance_lead_share;
-  // The backstop between peaks (the distance trigger, widened by this factor) as item 13 had it.
+  // The backstop between peaks (the distance trigger, widened by this factor) as item 13 had it,
+  // and no step from the reach rule.
   params.gait_bob_trigger_factor = 3.349f;
+  params.gait_unreachable_step_m = 0.f;
   return params;
 }
 

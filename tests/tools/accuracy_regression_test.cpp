@@ -55,19 +55,19 @@ INSTANTIATE_TEST_SUITE_P(
     Mocap, AccuracyRegression,
     ::testing::Values(
         Bound{"cc_006_01_walk", SolverMode::kSeed, 13.09, 18.99, 117.97, 3818.1},
-        Bound{"cc_006_01_walk", SolverMode::kEmbody, 7.20, 10.01, 19.87, 1068.1},
+        Bound{"cc_006_01_walk", SolverMode::kEmbody, 7.16, 9.94, 20.74, 1066.2},
         Bound{"cc_006_10_turn_in_place_left_excerpt", SolverMode::kSeed, 14.67, 19.82, 7.61,
               1135.7},
-        Bound{"cc_006_10_turn_in_place_left_excerpt", SolverMode::kEmbody, 10.67, 14.41, 28.49,
-              892.3},
+        Bound{"cc_006_10_turn_in_place_left_excerpt", SolverMode::kEmbody, 10.66, 14.41, 28.54,
+              891.7},
         Bound{"cc_002_06_bend_scoop_pickup_excerpt", SolverMode::kSeed, 28.53, 42.14, 17.19,
               2052.5},
-        Bound{"cc_002_06_bend_scoop_pickup_excerpt", SolverMode::kEmbody, 17.11, 22.63, 0.79,
-              917.3},
+        Bound{"cc_002_06_bend_scoop_pickup_excerpt", SolverMode::kEmbody, 17.12, 22.64, 0.81,
+              916.9},
         Bound{"cmu131_01_start_walk_stop_m", SolverMode::kSeed, 14.45, 22.85, 36.36, 1281.4},
-        Bound{"cmu131_01_start_walk_stop_m", SolverMode::kEmbody, 12.80, 21.39, 34.88, 218.4},
+        Bound{"cmu131_01_start_walk_stop_m", SolverMode::kEmbody, 12.78, 21.35, 34.84, 216.6},
         // The hand-swing gait phase's clearest case (lower body 20.0 cm before it).
-        Bound{"cc_007_06_walk", SolverMode::kEmbody, 9.29, 14.97, 59.13, 1151.2}),
+        Bound{"cc_007_06_walk", SolverMode::kEmbody, 9.26, 14.92, 59.44, 1150.4}),
     name_of);
 
 }  // namespace

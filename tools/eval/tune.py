@@ -56,6 +56,7 @@ SEARCHED = {
     "gait_hand_centre_tau_s": (0.3, 3.0),
     "trunk_velocity_feedforward": (0.0, 1.0),
     "leg_ik_softness_m": (0.0, 0.1),
+    "gait_unreachable_step_m": (0.0, 0.15),
 }
 
 
