@@ -226,9 +226,9 @@ struct SolverParams {
   float gait_hand_lag_s = 0.09f;
   float gait_hand_hysteresis_m = 0.03f;  // an extreme counts once the separation is this past it
   float gait_hand_centre_tau_s = 1.f;
-  // [embody] A planted foot whose ankle is more than this beyond the leg's reach steps (the
-  // distance trigger fires for it), metres: it would otherwise hang in the air behind the body.
-  // 0 = off.
+  // [embody] While walking (filtered HMD speed >= gait_lock_min_speed_mps), a planted foot whose
+  // ankle is more than this beyond the leg's reach steps (the distance trigger fires for it),
+  // metres: it would otherwise hang in the air behind the body. 0 = off.
   float gait_unreachable_step_m = 0.f;
 
   // The paper's values (FIELD.md §1 readings).
