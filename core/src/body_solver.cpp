@@ -438,35 +438,19 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
           first_step_ ? horizontal
                       : lock_sway_centre_ws_ + (horizontal - lock_sway_centre_ws_) *
                                                    (dt_s / (params_.gait_sway_tau_s + dt_s));
-      lock_extreme_age_s_ += dt_s;
       lock_max_interval_s_ = 0.f;
-      const float hysteresis = params_.gait_bob_hysteresis_m;
-      if (lock_seeking_max_) {
-        if (y >= lock_extreme_y_) {
-          lock_extreme_y_ = y;
-          lock_extreme_age_s_ = 0.f;
-        } else if (lock_extreme_y_ - y >= hysteresis) {
-          // A second bump within a step (a nod at heel strike) is not a peak of its own.
-          if (glm::length(hmd_velocity_ws_) >= params_.gait_lock_min_speed_mps &&
-              lock_since_max_s_ - lock_extreme_age_s_ > 0.7f * lock_period_s_) {
-            lock_max_interval_s_ = lock_since_max_s_ - lock_extreme_age_s_;
-            lock_since_max_s_ = lock_extreme_age_s_;
-            // At the peak one leg is upright under the body: the head leans out over it.
-            // Left of the direction of travel (the low-pass lags along it, not across it).
-            const glm::vec3 left_ws{hmd_velocity_ws_.z, 0.f, -hmd_velocity_ws_.x};
-            lock_sway_left_ = glm::dot(horizontal - lock_sway_centre_ws_, left_ws) > 0.f;
-          }
-          lock_seeking_max_ = false;
-          lock_extreme_y_ = y;
-          lock_extreme_age_s_ = 0.f;
-        }
-      } else if (y <= lock_extreme_y_) {
-        lock_extreme_y_ = y;
-        lock_extreme_age_s_ = 0.f;
-      } else if (y - lock_extreme_y_ >= hysteresis) {
-        lock_seeking_max_ = true;
-        lock_extreme_y_ = y;
-        lock_extreme_age_s_ = 0.f;
+      const ExtremeDetector::Confirmed peak =
+          lock_bob_.update(y, dt_s, params_.gait_bob_hysteresis_m);
+      // A second bump within a step (a nod at heel strike) is not a peak of its own.
+      if (peak.found && peak.maximum &&
+          glm::length(hmd_velocity_ws_) >= params_.gait_lock_min_speed_mps &&
+          lock_since_max_s_ - peak.age_s > 0.7f * lock_period_s_) {
+        lock_max_interval_s_ = lock_since_max_s_ - peak.age_s;
+        lock_since_max_s_ = peak.age_s;
+        // At the peak one leg is upright under the body: the head leans out over it.
+        // Left of the direction of travel (the low-pass lags along it, not across it).
+        const glm::vec3 left_ws{hmd_velocity_ws_.z, 0.f, -hmd_velocity_ws_.x};
+        lock_sway_left_ = glm::dot(horizontal - lock_sway_centre_ws_, left_ws) > 0.f;
       }
     }
     bob_since_min_s_ += dt_s;
@@ -494,13 +478,12 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   if (glm::dot(heading, heading) > 1e-8f) {
     body_heading_ws_ = heading / glm::length(heading);
   }
-  const bool hand_swing = params_.gait_hand_swing_min_m > 0.f;
-  if (params_.gait_phase_lock || hand_swing) {
+  if (phase_lock_enabled()) {
     lock_since_event_s_ += dt_s;
     lock_next_lift_s_ -= dt_s;
   }
   hand_event_interval_s_ = 0.f;
-  if (hand_swing && (mask & kLeftValid) && (mask & kRightValid)) {
+  if (params_.gait_hand_swing_min_m > 0.f && (mask & kLeftValid) && (mask & kRightValid)) {
     track_hand_swing(dt_s, wrist_ws[0], wrist_ws[1]);
   }
 
@@ -845,35 +828,27 @@ glm::vec3 BodySolver::gait_landing_target(int foot, float landing_in_s) const {
 void BodySolver::track_hand_swing(float dt_s, const glm::vec3& left_wrist_ws,
                                   const glm::vec3& right_wrist_ws) {
   // [embody] Hand-swing gait phase: the extremes of the hands' fore-aft separation, found with
-  // the same hysteresis detector as the head-bob peaks (an extreme is confirmed once the signal
-  // is gait_hand_hysteresis_m past it, so its true time is known: its age).
+  // the same hysteresis detector as the head-bob peaks.
   const SolverParams& p = params_;
   const float separation = glm::dot(flat(left_wrist_ws - right_wrist_ws), body_heading_ws_);
   hand_centre_m_ = first_step_ ? separation
                                : hand_centre_m_ + (separation - hand_centre_m_) *
                                                       (dt_s / (p.gait_hand_centre_tau_s + dt_s));
-  const float v = separation - hand_centre_m_;
-  hand_extreme_age_s_ += dt_s;
   hand_since_extreme_s_ += dt_s;
-  const bool past = hand_seeking_max_ ? hand_extreme_m_ - v >= p.gait_hand_hysteresis_m
-                                      : v - hand_extreme_m_ >= p.gait_hand_hysteresis_m;
-  if (hand_seeking_max_ ? v >= hand_extreme_m_ : v <= hand_extreme_m_) {
-    hand_extreme_m_ = v;
-    hand_extreme_age_s_ = 0.f;
-  } else if (past) {
-    const float interval = hand_since_extreme_s_ - hand_extreme_age_s_;
-    if (std::fabs(hand_extreme_m_ - hand_previous_m_) >= p.gait_hand_swing_min_m &&
-        glm::length(hmd_velocity_ws_) >= p.gait_lock_min_speed_mps) {
-      // The left hand forward (a maximum): the right leg is forward, its foot landing.
-      hand_event_interval_s_ = std::max(interval, 1e-3f);
-      hand_event_foot_ = hand_seeking_max_ ? 1 : 0;
-    }
-    hand_previous_m_ = hand_extreme_m_;
-    hand_since_extreme_s_ = hand_extreme_age_s_;
-    hand_seeking_max_ = !hand_seeking_max_;
-    hand_extreme_m_ = v;
-    hand_extreme_age_s_ = 0.f;
+  const ExtremeDetector::Confirmed extreme =
+      hand_swing_.update(separation - hand_centre_m_, dt_s, p.gait_hand_hysteresis_m);
+  if (!extreme.found) {
+    return;
   }
+  const float interval = hand_since_extreme_s_ - extreme.age_s;
+  if (std::fabs(extreme.value - hand_previous_m_) >= p.gait_hand_swing_min_m &&
+      glm::length(hmd_velocity_ws_) >= p.gait_lock_min_speed_mps) {
+    // The left hand forward (a maximum): the right leg is forward, its foot landing.
+    hand_event_interval_s_ = std::max(interval, 1e-3f);
+    hand_event_foot_ = extreme.maximum ? 1 : 0;
+  }
+  hand_previous_m_ = extreme.value;
+  hand_since_extreme_s_ = extreme.age_s;
 }
 
 void BodySolver::retarget_step(int which, float land_in_s) {
@@ -908,9 +883,7 @@ void BodySolver::hand_swing_event() {
                        p.gait_lock_tolerance * hand_previous_interval_s_;
   hand_previous_interval_s_ = hand_event_interval_s_;
   lock_regular_peaks_ = regular ? std::uint8_t(std::min(lock_regular_peaks_ + 1, 255)) : 0;
-  if (hand_event_interval_s_ > 0.3f && hand_event_interval_s_ < 1.f) {
-    lock_period_s_ += 0.5f * (std::clamp(hand_event_interval_s_, 0.3f, 0.9f) - lock_period_s_);
-  }
+  follow_step_period(hand_event_interval_s_);
   const float swing = p.gait_swing_share * lock_period_s_;
   // Walking backwards the foot forward of the body is the trailing one: the other one lands.
   const glm::vec3 travel = flat(hmd_velocity_ws_);
@@ -949,6 +922,36 @@ void BodySolver::hand_swing_event() {
   lock_scheduled_ = true;
 }
 
+BodySolver::ExtremeDetector::Confirmed BodySolver::ExtremeDetector::update(float sample, float dt_s,
+                                                                           float hysteresis) {
+  age_s += dt_s;
+  if (seeking_max ? sample >= value : sample <= value) {
+    value = sample;
+    age_s = 0.f;
+    return {};
+  }
+  if ((seeking_max ? value - sample : sample - value) < hysteresis) {
+    return {};
+  }
+  const Confirmed confirmed{true, value, age_s, seeking_max};
+  seeking_max = !seeking_max;
+  value = sample;
+  age_s = 0.f;
+  return confirmed;
+}
+
+void BodySolver::follow_step_period(float interval_s) {
+  // The period follows the time between beats half-way (against one odd step); intervals that
+  // are no step of a walk are ignored.
+  if (interval_s > 0.3f && interval_s < 1.f) {
+    lock_period_s_ += 0.5f * (std::clamp(interval_s, 0.3f, 0.9f) - lock_period_s_);
+  }
+}
+
+bool BodySolver::phase_lock_enabled() const {
+  return params_.gait_phase_lock || params_.gait_hand_swing_min_m > 0.f;
+}
+
 bool BodySolver::lock_is_on() const {
   const SolverParams& p = params_;
   return lock_since_event_s_ < p.gait_lock_timeout_periods * lock_period_s_ &&
@@ -971,9 +974,7 @@ BodySolver::GaitLock BodySolver::phase_locked_gait(SolveOutput& out) {
     const bool regular =
         std::fabs(lock_max_interval_s_ - lock_period_s_) <= p.gait_lock_tolerance * lock_period_s_;
     lock_regular_peaks_ = regular ? std::uint8_t(std::min(lock_regular_peaks_ + 1, 255)) : 0;
-    if (lock_max_interval_s_ > 0.3f && lock_max_interval_s_ < 1.f) {
-      lock_period_s_ += 0.5f * (std::clamp(lock_max_interval_s_, 0.3f, 0.9f) - lock_period_s_);
-    }
+    follow_step_period(lock_max_interval_s_);
     const float swing = p.gait_swing_share * lock_period_s_;
     // The swinging foot is half-way: it lands half a swing after the true maximum. Which foot
     // swings is told by the sway (the other one is planted under the head); with
@@ -1033,8 +1034,7 @@ BodySolver::GaitLock BodySolver::phase_locked_gait(SolveOutput& out) {
 
 void BodySolver::evaluate_gait(SolveOutput& out) {
   const SolverParams& p = params_;
-  const GaitLock lock = p.gait_phase_lock || p.gait_hand_swing_min_m > 0.f ? phase_locked_gait(out)
-                                                                           : GaitLock::unlocked;
+  const GaitLock lock = phase_lock_enabled() ? phase_locked_gait(out) : GaitLock::unlocked;
   if (lock == GaitLock::handled) {
     return;
   }

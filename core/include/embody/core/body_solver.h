@@ -141,6 +141,22 @@ class BodySolver {
     float speed_modifier = 1.f;
   };
 
+  // [embody] A running peak-and-trough detector with hysteresis (the head bob's peaks, the
+  // hands' swing): an extreme is confirmed once the signal has come back `hysteresis` from it,
+  // so its own time is known (its age then). Then it looks for the opposite extreme.
+  struct ExtremeDetector {
+    struct Confirmed {
+      bool found = false;
+      float value = 0.f;  // the extreme's value
+      float age_s = 0.f;  // how long ago it was
+      bool maximum = false;
+    };
+    float value = 0.f;  // the running extreme
+    float age_s = 0.f;  // time since it
+    bool seeking_max = true;
+    Confirmed update(float sample, float dt_s, float hysteresis);
+  };
+
   void solve_pose(const TrackingInput& input, SolveOutput& out);
   void advance_feet(float dt_s, SolveOutput& out);
   void evaluate_balance(SolveOutput& out);
@@ -151,6 +167,8 @@ class BodySolver {
   enum class GaitLock : std::uint8_t { unlocked, waiting, handled };
   GaitLock phase_locked_gait(SolveOutput& out);
   bool lock_is_on() const;
+  bool phase_lock_enabled() const;  // gait_phase_lock or the hand-swing gait phase
+  void follow_step_period(float interval_s);
   void track_hand_swing(float dt_s, const glm::vec3& left_wrist_ws,
                         const glm::vec3& right_wrist_ws);
   void hand_swing_event();
@@ -206,10 +224,8 @@ class BodySolver {
   float bob_period_s_ = 0.55f;    // last time between gait minima
   float bob_pending_s_ = -1.f;    // >= 0: a bob-timed step starts when this reaches 0
   // [embody] phase-locked gait (gait_phase_lock).
-  float lock_extreme_y_ = 0.f;       // the running peak (or trough) of the HMD height
-  float lock_extreme_age_s_ = 0.f;   // time since that running extreme
-  bool lock_seeking_max_ = false;    // looking for a peak (true) or a trough
-  float lock_since_max_s_ = 10.f;    // time since the last gait peak (the true one)
+  ExtremeDetector lock_bob_{0.f, 0.f, false};  // peaks and troughs of the HMD height
+  float lock_since_max_s_ = 10.f;              // time since the last gait peak (the true one)
   float lock_max_interval_s_ = 0.f;  // > 0 on the tick a maximum is detected: time since the
                                      // one before
   float lock_period_s_ = 0.55f;      // estimated step period, seconds
@@ -221,12 +237,10 @@ class BodySolver {
   bool lock_sway_left_ = false;          // at the last peak the head was left of that line
   float lock_since_event_s_ = 10.f;      // time since the gait event the lock last used
   // [embody] hand-swing gait phase (gait_hand_swing_min_m).
-  float hand_centre_m_ = 0.f;          // low-passed fore-aft hand separation
-  float hand_extreme_m_ = 0.f;         // the running extreme of the separation about its centre
-  float hand_extreme_age_s_ = 0.f;     // time since that running extreme
-  float hand_previous_m_ = 0.f;        // the last confirmed extreme before it
-  float hand_since_extreme_s_ = 10.f;  // time since the last confirmed extreme (the true one)
-  bool hand_seeking_max_ = true;
+  float hand_centre_m_ = 0.f;              // low-passed fore-aft hand separation
+  ExtremeDetector hand_swing_{};           // extremes of the separation about its centre
+  float hand_previous_m_ = 0.f;            // the last confirmed extreme before it
+  float hand_since_extreme_s_ = 10.f;      // time since the last confirmed extreme (the true one)
   float hand_event_interval_s_ = 0.f;      // > 0 on the tick a counted extreme is confirmed
   float hand_previous_interval_s_ = 10.f;  // the interval of the counted extreme before
   std::uint8_t hand_event_foot_ = 0;       // the foot that lands after it
