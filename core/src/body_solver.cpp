@@ -665,10 +665,8 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     const int upper_leg = side == 0 ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg);
     const FootRuntime& foot = feet_[side];
     const glm::quat foot_rot = heading_rotation(foot.heading_ws);
-    const glm::vec3 hip_ws = hips_ws_ + body_rot * rest_offsets_ls_[upper_leg];
-    const float ankle_height = -(rest_offsets_ls_[upper_leg + 3].y);  // toes sit 0.3 of it up
-    glm::vec3 ankle_target =
-        foot.position_ws + kUp * (ankle_height / 0.7f);  // ankle joint height above the sole
+    const glm::vec3 hip_ws = hip_joint_ws(side, hips_ws_, body_rot);
+    glm::vec3 ankle_target = foot.position_ws + kUp * ankle_above_sole_m(side);
     glm::vec3 toe_planted{0.f};
     bool heel_up = false;
     if (p.heel_off_max_m > 0.f && foot.state == FootState::planted) {
@@ -752,13 +750,24 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   return InputError::ok;
 }
 
+glm::vec3 BodySolver::hip_joint_ws(int side, const glm::vec3& hips_ws,
+                                   const glm::quat& hips_rot) const {
+  const int upper_leg = side == 0 ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg);
+  return hips_ws + hips_rot * rest_offsets_ls_[upper_leg];
+}
+
+float BodySolver::ankle_above_sole_m(int side) const {
+  // The toes' rest offset below the ankle is 0.7 of the ankle's height (the toes sit 0.3 up).
+  const int toes = side == 0 ? J(Joint::left_toes) : J(Joint::right_toes);
+  return -rest_offsets_ls_[toes].y / 0.7f;
+}
+
 float BodySolver::leg_reach_drop_m(const glm::vec3& hips_ws, const glm::quat& hips_rot) const {
   const float reach = 0.995f * (thigh_m_ + shank_m_);
   float drop = 0.f;
   for (int side = 0; side < 2; ++side) {
-    const int upper_leg = side == 0 ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg);
-    const glm::vec3 hip_ws = hips_ws + hips_rot * rest_offsets_ls_[upper_leg];
-    const float ankle_y = feet_[side].position_ws.y - rest_offsets_ls_[upper_leg + 3].y / 0.7f;
+    const glm::vec3 hip_ws = hip_joint_ws(side, hips_ws, hips_rot);
+    const float ankle_y = feet_[side].position_ws.y + ankle_above_sole_m(side);
     const glm::vec3 d = flat(hip_ws - feet_[side].position_ws);
     const float horizontal2 = glm::dot(d, d);
     const float highest = ankle_y + std::sqrt(std::max(reach * reach - horizontal2, 0.f));
@@ -1080,11 +1089,8 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
     if (p.gait_unreachable_step_m > 0.f && glm::length(velocity) >= p.gait_lock_min_speed_mps) {
       // [embody] Walking (gait_lock_min_speed_mps), a planted foot the leg cannot reach steps: it
       // would hang in the air behind the body.
-      const int upper_leg = f == 0 ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg);
-      const glm::vec3 hip =
-          hips_ws_ + heading_rotation(hips_heading_ws_) * rest_offsets_ls_[upper_leg];
-      const glm::vec3 ankle =
-          feet_[f].position_ws + kUp * (-(rest_offsets_ls_[upper_leg + 3].y) / 0.7f);
+      const glm::vec3 hip = hip_joint_ws(f, hips_ws_, heading_rotation(hips_heading_ws_));
+      const glm::vec3 ankle = feet_[f].position_ws + kUp * ankle_above_sole_m(f);
       const float beyond = glm::length(ankle - hip) - (thigh_m_ + shank_m_);
       if (beyond > p.gait_unreachable_step_m) {
         score = std::max(score, 1.01f + beyond);

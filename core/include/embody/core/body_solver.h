@@ -174,6 +174,9 @@ class BodySolver {
   void hand_swing_event();
   void retarget_step(int foot, float land_in_s);
   glm::vec3 gait_landing_target(int foot, float landing_in_s) const;
+  // The hip joint of a leg (0 left, 1 right) on a pelvis at `hips_ws` turned by `hips_rot`.
+  glm::vec3 hip_joint_ws(int side, const glm::vec3& hips_ws, const glm::quat& hips_rot) const;
+  float ankle_above_sole_m(int side) const;  // the ankle joint's height above the sole
   float leg_reach_drop_m(const glm::vec3& hips_ws, const glm::quat& hips_rot) const;
   void start_step(Foot foot, const glm::vec3& target_ws, SolveOutput& out);
   void start_reset(Foot foot, SolveOutput& out);
