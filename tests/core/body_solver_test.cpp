@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <optional>
 #include <random>
+#include <span>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -28,6 +30,18 @@ BodySolver calibrated_solver(const SolverParams& params = SolverParams::seed()) 
   return solver;
 }
 
+// This tick's step events, and how many of them are of one kind.
+std::span<const StepEvent> events_of(const SolveOutput& out) {
+  return {out.events.data(), out.event_count};
+}
+int count_events(const SolveOutput& out, StepEventKind kind) {
+  int n = 0;
+  for (const StepEvent& event : events_of(out)) {
+    n += event.kind == kind;
+  }
+  return n;
+}
+
 // Half a second of standing still where the solver was calibrated: the trunk spring settles.
 void stand(BodySolver& solver, SolveOutput& out) {
   for (int tick = 0; tick < 30; ++tick) {
@@ -46,9 +60,9 @@ std::optional<Foot> first_stepping_foot(const glm::vec3& direction) {
     const glm::vec3 offset = unit * (0.3f * kDt * float(tick));
     const TrackingInput in = standing_input(offset.x, offset.z);
     EXPECT_EQ(solver.step(kDt, in, out), InputError::ok);
-    for (int e = 0; e < out.event_count; ++e) {
-      if (out.events[e].kind == StepEventKind::step_started) {
-        return out.events[e].foot;
+    for (const StepEvent& event : events_of(out)) {
+      if (event.kind == StepEventKind::step_started) {
+        return event.foot;
       }
     }
   }
@@ -198,9 +212,7 @@ int steps_while_leaning_forward(const SolverParams& params) {
   for (int tick = 0; tick < 210; ++tick) {
     const float lean = std::min(0.25f, 0.1f * kDt * float(tick));
     EXPECT_EQ(solver.step(kDt, standing_input(0.f, -lean), out), InputError::ok);
-    for (int e = 0; e < out.event_count; ++e) {
-      steps += out.events[e].kind == StepEventKind::step_started;
-    }
+    steps += count_events(out, StepEventKind::step_started);
   }
   return steps;
 }
@@ -260,9 +272,9 @@ std::vector<StepEvent> walk_with_head_bob(BodySolver& solver, SolveOutput& out) 
     const float bob = 0.01f * std::cos(2.f * 3.14159265f * 0.9f * t);  // minima 1.8 per s
     EXPECT_EQ(solver.step(kDt, standing_input(0.f, z, 0.f, test::kEyeHeightM - 0.01f + bob), out),
               InputError::ok);
-    for (int e = 0; e < out.event_count; ++e) {
-      if (out.events[e].kind == StepEventKind::step_started) {
-        events.push_back(out.events[e]);
+    for (const StepEvent& event : events_of(out)) {
+      if (event.kind == StepEventKind::step_started) {
+        events.push_back(event);
       }
     }
   }
@@ -304,9 +316,7 @@ TEST(EmbodyGait, AFootTheLegCannotReachStepsInsteadOfBeingLeftBehind) {
     for (int tick = 0; tick < 67; ++tick) {
       ASSERT_EQ(solver.step(kDt, standing_input(0.f, -0.9f * kDt * float(tick)), out),
                 InputError::ok);
-      for (int e = 0; e < out.event_count; ++e) {
-        steps += out.events[e].kind == StepEventKind::step_started;
-      }
+      steps += count_events(out, StepEventKind::step_started);
     }
     // Forward is -Z: how far the feet's midpoint is behind the pelvis.
     feet_behind_m =
@@ -320,6 +330,8 @@ TEST(EmbodyGait, AFootTheLegCannotReachStepsInsteadOfBeingLeftBehind) {
   EXPECT_GT(behind_off, 0.8f);  // both feet still where the walk began (0.94 m)
   EXPECT_GE(steps_on, 2);
   EXPECT_LT(behind_on, 0.45f);  // 0.33 m: the feet came along
+  std::printf("feet behind the pelvis after the glide: %.2f m without the rule, %.2f m with it\n",
+              double(behind_off), double(behind_on));
 }
 
 int same_foot_repeats(const std::vector<StepEvent>& steps) {
@@ -361,9 +373,9 @@ std::vector<std::pair<int, StepEvent>> walk_with_peaks(BodySolver& solver, Solve
     const float bob = 0.01f * std::cos(2.f * 3.14159265f * t / period_s);  // peaks at k * period
     EXPECT_EQ(solver.step(kDt, standing_input(0.f, z, 0.f, test::kEyeHeightM - 0.01f + bob), out),
               InputError::ok);
-    for (int e = 0; e < out.event_count; ++e) {
-      if (out.events[e].kind == StepEventKind::step_started) {
-        events.emplace_back(tick, out.events[e]);
+    for (const StepEvent& event : events_of(out)) {
+      if (event.kind == StepEventKind::step_started) {
+        events.emplace_back(tick, event);
       }
     }
   }
@@ -427,9 +439,7 @@ TEST(EmbodyGait, WithoutAPeakThePhaseLockLetsGoAndStandingTakesNoStep) {
   for (int tick = 0; tick < 240; ++tick) {
     ASSERT_EQ(solver.step(kDt, standing_input(0.f, -(1.1f * (5.f - 0.25f)), 0.f), out),
               InputError::ok);
-    for (int e = 0; e < out.event_count; ++e) {
-      late_steps += tick >= 90 && out.events[e].kind == StepEventKind::step_started;
-    }
+    late_steps += tick >= 90 ? count_events(out, StepEventKind::step_started) : 0;
   }
   EXPECT_EQ(late_steps, 0);
   EXPECT_EQ(out.feet[0].state, FootState::planted);
@@ -452,9 +462,9 @@ std::vector<std::pair<float, StepEvent>> walk_swinging_hands(BodySolver& solver,
     in.left_controller.position_ws.z -= swing;  // forward is -Z
     in.right_controller.position_ws.z += swing;
     EXPECT_EQ(solver.step(kDt, in, out), InputError::ok);
-    for (int e = 0; e < out.event_count; ++e) {
-      if (out.events[e].kind == StepEventKind::step_landed) {
-        landings.emplace_back(t, out.events[e]);
+    for (const StepEvent& event : events_of(out)) {
+      if (event.kind == StepEventKind::step_landed) {
+        landings.emplace_back(t, event);
       }
     }
     for (int f = 0; f < 2; ++f) {
@@ -549,9 +559,7 @@ TEST(EmbodyGait, StandingStillAndLookingRoundTakesNoStep) {
     // Look 60 degrees left for 0.3 s every second: a glance, not a turn.
     const float yaw = (tick % 60) < 18 ? 1.0471976f : 0.f;
     ASSERT_EQ(solver.step(kDt, standing_input(0.f, 0.f, yaw), out), InputError::ok);
-    for (int e = 0; e < out.event_count; ++e) {
-      steps += out.events[e].kind == StepEventKind::step_started;
-    }
+    steps += count_events(out, StepEventKind::step_started);
   }
   EXPECT_EQ(steps, 0);
 }
@@ -940,7 +948,8 @@ TEST(Trunk, ATeleportedHeadDoesNotFlingThePelvisPastIt) {
     const float z = out.world[0].position.z;
     farthest_past_m = std::max(farthest_past_m, -3.f - z);  // beyond the head along -Z
   }
-  EXPECT_LT(farthest_past_m, 0.05f) << farthest_past_m;  // measured 1.4 cm
+  EXPECT_LT(farthest_past_m, 0.05f);  // measured 1.4 cm
+  std::printf("teleport: the pelvis went %.1f cm past the head\n", 100.0 * farthest_past_m);
   EXPECT_NEAR(out.world[0].position.z, out.world[index_of(Joint::neck)].position.z, 0.12f);
   EXPECT_TRUE(test::all_finite(out));
 }

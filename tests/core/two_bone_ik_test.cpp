@@ -1,6 +1,7 @@
 #include "embody/core/two_bone_ik.h"
 
 #include <algorithm>
+#include <cstdio>
 
 #include <glm/geometric.hpp>
 
@@ -96,6 +97,8 @@ TEST(SoftReach, TheKneeDoesNotPopAsTheTargetPassesFullExtension) {
   };
   EXPECT_GT(largest_knee_step(0.f), 0.015f);    // hard: 1.9 cm for 1 mm of target
   EXPECT_LT(largest_knee_step(0.04f), 0.003f);  // soft: 1.7 mm
+  std::printf("largest knee move for 1 mm of target: hard %.1f mm, soft %.1f mm\n",
+              1000.0 * largest_knee_step(0.f), 1000.0 * largest_knee_step(0.04f));
 }
 
 }  // namespace
