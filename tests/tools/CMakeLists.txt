@@ -34,5 +34,10 @@ if(TARGET embody-eval)
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tune_test.py
                      $<TARGET_FILE:embody-eval>)
     set_tests_properties(tools.tune_search PROPERTIES TIMEOUT 120)
+    # tools/eval/dump_report.py (the per-joint and gait-phase figures of docs/accuracy.md).
+    add_test(NAME tools.dump_report
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/dump_report_test.py
+                     $<TARGET_FILE:embody-eval>)
+    set_tests_properties(tools.dump_report PROPERTIES TIMEOUT 120)
   endif()
 endif()

@@ -1,0 +1,52 @@
+#!/usr/bin/env python3
+"""tools/eval/dump_report.py end to end: on a dump of the bundled walk it reports every section,
+and the hands' swing against the captured feet is the strong negative correlation docs/solver.md
+item 16 quotes; a missing file and an unknown clip are refused.
+
+    python3 tests/tools/dump_report_test.py EMBODY_EVAL_BINARY
+"""
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+REPORT = os.path.join(ROOT, "tools", "eval", "dump_report.py")
+
+
+def main():
+    eval_bin = sys.argv[1]
+    work = tempfile.mkdtemp(prefix="embody-dump-report-test-")
+    try:
+        dump = os.path.join(work, "walk.csv")
+        clip = os.path.join(ROOT, "data", "mocap", "cc_006_01_walk.bvh")
+        subprocess.run([eval_bin, "--dump", dump, clip], stdout=subprocess.DEVNULL, check=True)
+        run = subprocess.run([sys.executable, REPORT, dump], capture_output=True, text=True,
+                             check=False)
+        assert run.returncode == 0, run.stderr
+        out = run.stdout
+        assert out.startswith("cc_006_01_walk ("), out
+        for section in ("error cm (across, up, forward): pelvis ", "captured knee flexion median",
+                        "solved   knee flexion median", "hands vs captured feet r = ",
+                        "captured knee jerk p99", "solved   knee jerk p99"):
+            assert section in out, (section, out)
+        best = re.search(r"best -r (\d\.\d\d) with the feet (-?\d+) ms behind", out)
+        assert best and float(best.group(1)) > 0.9 and 0 <= int(best.group(2)) <= 200, out
+        # The captured legs are longer than the solver's (thigh + shank, cm).
+        lengths = [float(x) for x in re.findall(r"thigh \+ shank (\d+\.\d) cm", out)]
+        assert len(lengths) == 2 and lengths[0] > lengths[1], out
+        missing = subprocess.run([sys.executable, REPORT, os.path.join(work, "none.csv")],
+                                 capture_output=True, text=True, check=False)
+        assert missing.returncode != 0 and "cannot read" in missing.stderr, missing.stderr
+        unknown = subprocess.run([sys.executable, REPORT, dump, "--clip", "zzz"],
+                                 capture_output=True, text=True, check=False)
+        assert unknown.returncode != 0 and "no clip" in unknown.stderr, unknown.stderr
+        print("dump_report.py: sections, hand-swing correlation, errors OK")
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()

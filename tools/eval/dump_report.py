@@ -1,0 +1,176 @@
+#!/usr/bin/env python3
+"""Where the solved body's error is, per clip, from an `embody-eval --dump FILE.csv`.
+
+    build/ci/tools/eval/embody-eval --dump /tmp/embody.csv data/mocap/*.bvh
+    python3 tools/eval/dump_report.py /tmp/embody.csv [--clip PREFIX]
+
+For each clip it prints:
+  - per lower-body joint: the mean position error (cm) and its mean offset solved - captured in
+    the captured pelvis' frame (across = towards the captured left hip, up, forward), cm;
+  - the knee flexion (degrees, median over the clip) of the captured and the solved legs, and
+    their thigh + shank lengths;
+  - the hands' swing against the feet: the correlation of the wrists' fore-aft separation (left
+    minus right, along the HMD heading) with the captured ankles' (and with the solved ankles'),
+    and the lag (ms) at which the hands' separation best predicts the captured feet's (positive:
+    the feet follow the hands);
+  - the 99th percentile of the knees' jerk (m/s^3, the third finite difference x fps^3), captured
+    and solved.
+Standard library only; the dump's columns are named in docs/accuracy.md.
+"""
+import argparse
+import csv
+import math
+import statistics
+import sys
+from collections import OrderedDict
+
+LOWER = ["pelvis", "leftHip", "rightHip", "leftKnee", "rightKnee", "leftAnkle", "rightAnkle",
+         "leftToe", "rightToe"]
+
+
+def sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+def dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def norm(a):
+    return math.sqrt(dot(a, a))
+
+
+def unit_flat(a):
+    length = math.hypot(a[0], a[2])
+    return (a[0] / length, 0.0, a[2] / length) if length > 1e-9 else (0.0, 0.0, 1.0)
+
+
+def rotate(q, v):
+    """Unit quaternion (w, x, y, z) applied to v."""
+    w, x, y, z = q
+    u = (x, y, z)
+    t = (2 * (u[1] * v[2] - u[2] * v[1]), 2 * (u[2] * v[0] - u[0] * v[2]),
+         2 * (u[0] * v[1] - u[1] * v[0]))
+    c = (u[1] * t[2] - u[2] * t[1], u[2] * t[0] - u[0] * t[2], u[0] * t[1] - u[1] * t[0])
+    return (v[0] + w * t[0] + c[0], v[1] + w * t[1] + c[1], v[2] + w * t[2] + c[2])
+
+
+def correlation(xs, ys):
+    if len(xs) < 3:
+        return float("nan")
+    mx, my = statistics.fmean(xs), statistics.fmean(ys)
+    sxy = sum((x - mx) * (y - my) for x, y in zip(xs, ys))
+    sxx = sum((x - mx) ** 2 for x in xs)
+    syy = sum((y - my) ** 2 for y in ys)
+    return sxy / math.sqrt(sxx * syy) if sxx > 0 and syy > 0 else float("nan")
+
+
+def percentile(values, share):
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(share * len(ordered)))] if ordered else float("nan")
+
+
+def read_dump(path):
+    clips = OrderedDict()
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            clips.setdefault(row["clip"], []).append(row)
+    return clips
+
+
+def point(row, body, joint):
+    return tuple(float(row[f"{body}_{joint}_{a}"]) for a in "xyz")
+
+
+def report(name, rows, out):
+    n = len(rows)
+    if n < 4:
+        print(f"{name}: {n} ticks, too few", file=out)
+        return
+    dt = float(rows[1]["t_s"]) - float(rows[0]["t_s"])
+    print(f"{name} ({n} ticks)", file=out)
+    # Error per joint in the captured pelvis' frame.
+    frames = []
+    for r in rows:
+        across = unit_flat(sub(point(r, "cap", "leftHip"), point(r, "cap", "rightHip")))
+        forward = (-across[2], 0.0, across[0])  # the left hip turned a quarter to the front
+        frames.append((across, (0.0, 1.0, 0.0), forward))
+    parts = []
+    for joint in LOWER:
+        errors, offsets = [], [0.0, 0.0, 0.0]
+        for r, axes in zip(rows, frames):
+            d = sub(point(r, "sol", joint), point(r, "cap", joint))
+            errors.append(norm(d))
+            for k in range(3):
+                offsets[k] += dot(d, axes[k]) / n
+        parts.append(f"{joint} {100 * statistics.fmean(errors):.1f} "
+                     f"({100 * offsets[0]:+.0f},{100 * offsets[1]:+.0f},{100 * offsets[2]:+.0f})")
+    print("  error cm (across, up, forward): " + "; ".join(parts), file=out)
+    # Knee flexion and leg length.
+    for body in ("cap", "sol"):
+        flexion, lengths = [], []
+        for r in rows:
+            for side in ("left", "right"):
+                hip, knee, ankle = (point(r, body, side + j) for j in ("Hip", "Knee", "Ankle"))
+                a, b = sub(hip, knee), sub(ankle, knee)
+                cos = dot(a, b) / (norm(a) * norm(b))
+                flexion.append(180.0 - math.degrees(math.acos(max(-1.0, min(1.0, cos)))))
+                lengths.append(norm(a) + norm(b))
+        print(f"  {'captured' if body == 'cap' else 'solved  '} knee flexion median "
+              f"{statistics.median(flexion):.0f} deg, thigh + shank {100 * statistics.fmean(lengths):.1f} cm",
+              file=out)
+    # Hands against feet, along the HMD heading.
+    hands, cap_feet, sol_feet = [], [], []
+    for r in rows:
+        q = tuple(float(r[f"hmd_{k}"]) for k in ("qw", "qx", "qy", "qz"))
+        heading = unit_flat(rotate(q, (0.0, 0.0, -1.0)))
+        left = tuple(float(r[f"left_{a}"]) for a in "xyz")
+        right = tuple(float(r[f"right_{a}"]) for a in "xyz")
+        hands.append(dot(sub(left, right), heading))
+        cap_feet.append(dot(sub(point(r, "cap", "leftAnkle"), point(r, "cap", "rightAnkle")),
+                            heading))
+        sol_feet.append(dot(sub(point(r, "sol", "leftAnkle"), point(r, "sol", "rightAnkle")),
+                            heading))
+    max_lag = min(int(round(0.5 / dt)), n // 3)
+    best_lag, best = 0, float("-inf")
+    for lag in range(-max_lag, max_lag + 1):
+        h = hands[max(0, -lag):n - max(0, lag)]
+        c = cap_feet[max(0, lag):n - max(0, -lag)]
+        r = -correlation(h, c)
+        if r > best:
+            best_lag, best = lag, r
+    print(f"  hands vs captured feet r = {correlation(hands, cap_feet):+.2f} "
+          f"(best -r {best:.2f} with the feet {1000 * best_lag * dt:.0f} ms behind); "
+          f"solved vs captured feet r = {correlation(sol_feet, cap_feet):+.2f}", file=out)
+    # Knee jerk.
+    for body in ("cap", "sol"):
+        jerks = []
+        for joint in ("leftKnee", "rightKnee"):
+            p = [point(r, body, joint) for r in rows]
+            for i in range(3, n):
+                d3 = tuple(p[i][k] - 3 * p[i - 1][k] + 3 * p[i - 2][k] - p[i - 3][k]
+                           for k in range(3))
+                jerks.append(norm(d3) / dt ** 3)
+        print(f"  {'captured' if body == 'cap' else 'solved  '} knee jerk p99 "
+              f"{percentile(jerks, 0.99):.0f} m/s^3", file=out)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("dump", help="a CSV written by embody-eval --dump")
+    ap.add_argument("--clip", default="", help="only the clips whose name starts with this")
+    args = ap.parse_args()
+    try:
+        clips = read_dump(args.dump)
+    except (OSError, KeyError, ValueError) as e:
+        sys.exit(f"dump_report.py: cannot read {args.dump}: {e}")
+    chosen = [c for c in clips if c.startswith(args.clip)]
+    if not chosen:
+        sys.exit(f"dump_report.py: no clip in {args.dump} starts with {args.clip!r}")
+    for name in chosen:
+        report(name, clips[name], sys.stdout)
+
+
+if __name__ == "__main__":
+    main()
