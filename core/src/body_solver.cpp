@@ -1077,6 +1077,12 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
       trigger *= p.gait_bob_trigger_factor;
     }
   }
+  // [embody] Walking, a planted foot the leg can no longer reach steps: it would hang in the air
+  // behind the body.
+  const bool reach_rule =
+      p.gait_unreachable_step_m > 0.f && glm::length(velocity) >= p.gait_lock_min_speed_mps;
+  const glm::quat hips_rot =
+      reach_rule ? heading_rotation(hips_heading_ws_) : glm::quat(1.f, 0.f, 0.f, 0.f);
   for (int f = 0; f < 2; ++f) {
     const glm::vec3 spot = root + left_ws * (f == 0 ? stance_half_width_m_ : -stance_half_width_m_);
     const float error =
@@ -1086,10 +1092,8 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
       const float yaw = std::fabs(signed_angle_about_up(feet_[f].heading_ws, turn_heading_ws_));
       score = std::max(score, yaw / p.turn_in_place_rad);
     }
-    if (p.gait_unreachable_step_m > 0.f && glm::length(velocity) >= p.gait_lock_min_speed_mps) {
-      // [embody] Walking (gait_lock_min_speed_mps), a planted foot the leg cannot reach steps: it
-      // would hang in the air behind the body.
-      const glm::vec3 hip = hip_joint_ws(f, hips_ws_, heading_rotation(hips_heading_ws_));
+    if (reach_rule) {
+      const glm::vec3 hip = hip_joint_ws(f, hips_ws_, hips_rot);
       const glm::vec3 ankle = feet_[f].position_ws + kUp * ankle_above_sole_m(f);
       const float beyond = glm::length(ankle - hip) - (thigh_m_ + shank_m_);
       if (beyond > p.gait_unreachable_step_m) {
