@@ -1,5 +1,6 @@
 #include "embody/eval/report.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <string_view>
 
@@ -144,7 +145,8 @@ void write_dump(std::ostream& out, const std::vector<ClipResult>& results, doubl
   out << '\n';
   char buffer[96];
   for (const ClipResult& r : results) {
-    const std::size_t n = std::min(r.captured.size(), r.solved.size());
+    // The three are one per tick of the same capture.
+    const std::size_t n = std::min({r.captured.size(), r.solved.size(), r.tracking.size()});
     for (std::size_t t = 0; t < n; ++t) {
       std::snprintf(buffer, sizeof buffer, ",%zu,%.6f", t, static_cast<double>(t) / tick_hz);
       out << r.name << buffer;
@@ -154,16 +156,12 @@ void write_dump(std::ostream& out, const std::vector<ClipResult>& results, doubl
           out << buffer;
         }
       }
-      if (t < r.tracking.size()) {
-        const TrackedTick& tick = r.tracking[t];
-        for (const DevicePose* d : {&tick.hmd, &tick.left, &tick.right}) {
-          std::snprintf(buffer, sizeof buffer, ",%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.6f", d->position.x,
-                        d->position.y, d->position.z, d->rotation.w, d->rotation.x, d->rotation.y,
-                        d->rotation.z);
-          out << buffer;
-        }
-      } else {
-        out << ",,,,,,,,,,,,,,,,,,,,,";
+      const TrackedTick& tick = r.tracking[t];
+      for (const DevicePose* d : {&tick.hmd, &tick.left, &tick.right}) {
+        std::snprintf(buffer, sizeof buffer, ",%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.6f", d->position.x,
+                      d->position.y, d->position.z, d->rotation.w, d->rotation.x, d->rotation.y,
+                      d->rotation.z);
+        out << buffer;
       }
       out << '\n';
     }
