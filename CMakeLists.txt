@@ -43,8 +43,8 @@ endfunction()
 embody_add_part(core)
 embody_add_part(proto)
 # tools/ before server/ and clients/: its mocap reader (embody_eval_lib, BVH + derived tracks)
-# also feeds the server's demo bots and embody-replay.
-if(EMBODY_BUILD_TOOLS)
+# also feeds the server's demo bots and embody-replay, so they bring it along.
+if(EMBODY_BUILD_TOOLS OR EMBODY_BUILD_SERVER OR EMBODY_BUILD_CLIENTS)
   embody_add_part(tools)
 endif()
 if(EMBODY_BUILD_SERVER)

@@ -8,12 +8,11 @@ add_library(embody_sim STATIC
   sim/pose_guard.cpp
   sim/hub.cpp
   sim/recording.cpp
-  sim/bvh.cpp
   sim/demo_bots.cpp
   app/config.cpp)
 target_include_directories(embody_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(embody_sim PUBLIC embody_core embody_proto nlohmann_json::nlohmann_json
-                      Threads::Threads PRIVATE embody_options)
+                      Threads::Threads PRIVATE embody_eval_lib embody_options)
 
 # The network layer: the only code that includes Beast (server.cpp is the one heavy TU).
 add_library(embody_net STATIC

@@ -5,10 +5,49 @@
 #include <cmath>
 #include <filesystem>
 
+#include "embody/core/solver_params.h"
+#include "embody/eval/bvh.h"
+#include "embody/eval/capture.h"
 #include "embody/proto/binary.h"
 #include "sim/log.h"
 
 namespace embody::server {
+
+bool DemoBots::load_clip(const std::string& path, Clip& out, std::string& error) {
+  eval::CaptureOptions options;
+  options.tick_hz = kClipHz;
+  eval::Capture capture;
+  try {
+    capture = eval::load_capture(eval::read_bvh_file(path), path, options);
+  } catch (const std::exception& e) {
+    error = e.what();
+    return false;
+  }
+  if (capture.tracking.size() < 2) {
+    error = path + ": clip is too short";
+    return false;
+  }
+  glm::dvec3 centre(0.0);
+  for (const eval::TrackedTick& tick : capture.tracking)
+    centre += tick.hmd.position;
+  centre /= static_cast<double>(capture.tracking.size());
+  centre.y = 0.0;  // the reader already puts the floor at y = 0
+  // The captured wrists are where the solved ones must be: the controllers' grips sit behind them.
+  const double grip_to_wrist_m = core::SolverParams::embody().grip_to_wrist_m;
+  out.position_ws.resize(capture.tracking.size());
+  out.orientation_ws.resize(capture.tracking.size());
+  for (std::size_t t = 0; t < capture.tracking.size(); ++t) {
+    const eval::TrackedTick& tick = capture.tracking[t];
+    const eval::DevicePose devices[3] = {tick.hmd,
+                                         eval::controller_from_wrist(tick.left, grip_to_wrist_m),
+                                         eval::controller_from_wrist(tick.right, grip_to_wrist_m)};
+    for (std::size_t d = 0; d < 3; ++d) {
+      out.position_ws[t][d] = glm::vec3(devices[d].position - centre);
+      out.orientation_ws[t][d] = glm::normalize(glm::quat(devices[d].rotation));
+    }
+  }
+  return true;
+}
 
 bool DemoBots::start(int count, const std::string& room, const std::string& mocap_dir,
                      std::string& error) {
@@ -20,9 +59,9 @@ bool DemoBots::start(int count, const std::string& room, const std::string& moca
   }
   std::sort(files.begin(), files.end());
   for (const auto& f : files) {
-    TrackedClip clip;
+    Clip clip;
     std::string why;
-    if (load_tracked_clip(f, clip, why)) {
+    if (load_clip(f, clip, why)) {
       clips_.push_back(std::move(clip));
     } else {
       Log(LogLevel::kWarn, "demo_clip_skipped").kv("file", f).kv("error", why);
@@ -61,19 +100,20 @@ bool DemoBots::start(int count, const std::string& room, const std::string& moca
 void DemoBots::on_tick(std::uint64_t, double time_s) {
   std::array<std::uint8_t, proto::kPoseBinaryBytes> bytes{};
   for (Bot& b : bots_) {
-    const TrackedClip& clip = clips_[b.clip];
+    const Clip& clip = clips_[b.clip];
     // Ping-pong through the clip so the motion never jumps at the loop point.
-    const double n = static_cast<double>(clip.samples.size() - 1);
-    const double pos = std::fmod((time_s + b.phase_s) / clip.frame_time_s, 2.0 * n);
-    const auto index = static_cast<std::size_t>(pos <= n ? pos : 2.0 * n - pos);
-    const TrackedSample& s = clip.samples[std::min(index, clip.samples.size() - 1)];
+    const std::size_t samples = clip.position_ws.size();
+    const double n = static_cast<double>(samples - 1);
+    const double pos = std::fmod((time_s + b.phase_s) * kClipHz, 2.0 * n);
+    const std::size_t index =
+        std::min(static_cast<std::size_t>(pos <= n ? pos : 2.0 * n - pos), samples - 1);
     proto::PoseMessage pose;
     pose.seq = ++b.seq;
     pose.client_time_s = time_s;
     pose.valid_mask = 0b111;
     for (std::size_t d = 0; d < 3; ++d) {
-      const glm::vec3 p = s.position_ws[d] + glm::vec3(b.offset_x, 0.f, b.offset_z);
-      const glm::quat& q = s.orientation_ws[d];
+      const glm::vec3 p = clip.position_ws[index][d] + glm::vec3(b.offset_x, 0.f, b.offset_z);
+      const glm::quat& q = clip.orientation_ws[index][d];
       pose.devices[d].position_ws = {p.x, p.y, p.z};
       pose.devices[d].orientation_ws = {q.x, q.y, q.z, q.w};
     }

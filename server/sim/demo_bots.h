@@ -1,13 +1,17 @@
 // --demo N: in-process bots that replay bundled mocap clips through the normal input path
 // (encode the binary pose, decode and validate it with PoseGuard, post it to the avatar's slot),
-// so a viewer shows bodies walking with no headset.
+// so a viewer shows bodies walking with no headset. The clips are read by the mocap reader that
+// embody-eval and embody-replay use (tools/eval: BVH, units, floor, headset and controller poses).
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "sim/bvh.h"
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
 #include "sim/hub.h"
 #include "sim/pose_guard.h"
 
@@ -22,6 +26,16 @@ class DemoBots {
   void on_tick(std::uint64_t tick, double time_s);
   void stop();
 
+  // One clip as the three devices' poses at kClipHz (HMD, left and right controller grips), moved
+  // so that the HMD's mean ground point is at the origin; floor at y = 0.
+  struct Clip {
+    std::vector<std::array<glm::vec3, 3>> position_ws;
+    std::vector<std::array<glm::quat, 3>> orientation_ws;
+  };
+  static constexpr double kClipHz = 60.0;
+  /// False with `error` naming the file and the problem when the clip cannot be used.
+  static bool load_clip(const std::string& path, Clip& out, std::string& error);
+
  private:
   struct Bot {
     std::shared_ptr<AvatarSlot> slot;
@@ -33,7 +47,7 @@ class DemoBots {
   };
   Hub& hub_;
   Metrics& metrics_;
-  std::vector<TrackedClip> clips_;
+  std::vector<Clip> clips_;
   std::vector<Bot> bots_;
 };
 

@@ -69,12 +69,15 @@ std::vector<std::shared_ptr<const MocapClip>> load_clips(const std::vector<std::
     for (const eval::TrackedTick& tick : capture.tracking) {
       proto::PoseMessage pose;
       pose.valid_mask = 0b111;
-      const eval::DevicePose* devices[3] = {&tick.hmd, &tick.left, &tick.right};
+      // Controllers report their grips; the captured wrists sit kGripToWristM ahead of them.
+      const eval::DevicePose devices[3] = {tick.hmd,
+                                           eval::controller_from_wrist(tick.left, kGripToWristM),
+                                           eval::controller_from_wrist(tick.right, kGripToWristM)};
       for (std::size_t d = 0; d < proto::kDeviceCount; ++d) {
-        const glm::dvec3 p = devices[d]->position - glm::dvec3(origin.x, 0.0, origin.z);
+        const glm::dvec3 p = devices[d].position - glm::dvec3(origin.x, 0.0, origin.z);
         pose.devices[d].position_ws = {static_cast<float>(p.x), static_cast<float>(p.y),
                                        static_cast<float>(p.z)};
-        pose.devices[d].orientation_ws = to_proto(devices[d]->rotation);
+        pose.devices[d].orientation_ws = to_proto(devices[d].rotation);
       }
       clip->samples.push_back(pose);
     }

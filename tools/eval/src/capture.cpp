@@ -193,6 +193,12 @@ bool has_leading_tpose(const BvhClip& clip, NamingScheme scheme) {
   return first > 4.0 * later && first > 0.02 * leg;
 }
 
+DevicePose controller_from_wrist(const DevicePose& wrist, double grip_to_wrist_m) {
+  DevicePose grip = wrist;
+  grip.position = wrist.position - wrist.rotation * glm::dvec3(0.0, 0.0, grip_to_wrist_m);
+  return grip;
+}
+
 Capture load_capture(BvhClip clip, const std::string& name, const CaptureOptions& options) {
   if (clip.frame_count < 2) {
     throw BvhError(name + ": needs at least two frames of motion");

@@ -1,6 +1,6 @@
 // Pose sources from motion capture, for embody-replay and embody-loadgen: the head and wrist
 // tracks that embody_eval_lib derives from a BVH clip (tools/eval, capture.h), turned into
-// protocol poses at any time t.
+// protocol poses at any time t (the HMD between the eyes, each controller's grip behind its wrist).
 //
 // A clip is re-centred so that its first HMD position is at x = z = 0; a track then places it at
 // its own offset (the bots' spread). Looping plays the clip forward, then backward (ping-pong), so
@@ -15,6 +15,11 @@
 #include "embody/proto/messages.h"
 
 namespace embody::replay {
+
+// Where a controller's grip is behind the wrist it is held in: the server's solver puts the wrist
+// this far along the controller's +Z from the grip (SolverParams::grip_to_wrist_m, whose default
+// this is; clients know the protocol, not the solver: docs/conventions.md).
+inline constexpr double kGripToWristM = 0.07;
 
 // One clip's device poses sampled at a fixed rate, metres, world space (docs/conventions.md).
 struct MocapClip {

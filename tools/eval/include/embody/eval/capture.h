@@ -60,6 +60,11 @@ struct DevicePose {
   glm::dquat rotation{1.0, 0.0, 0.0, 0.0};
 };
 
+// Where a controller's grip is for a wrist pose: `grip_to_wrist_m` behind the wrist along the
+// controller's -Z, since a solver puts the wrist that far along +Z from the grip
+// (SolverParams::grip_to_wrist_m, 0.07 m by default).
+DevicePose controller_from_wrist(const DevicePose& wrist, double grip_to_wrist_m);
+
 struct TrackedTick {
   double t_s = 0.0;
   DevicePose hmd;    // eyes: between the eyes, looking where the head looks
