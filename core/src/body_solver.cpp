@@ -152,12 +152,22 @@ std::string_view to_string(CalibrationError error) {
       return "hmd_not_tracked";
     case CalibrationError::height_out_of_range:
       return "height_out_of_range";
+    case CalibrationError::bad_proportions:
+      return "bad_proportions";
   }
   return "unknown";
 }
 
 CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverParams& params,
                                        const TrackingInput& standing) {
+  return calibrate(profile, params, standing,
+                   params.joint_centre_proportions ? joint_centre_proportions(profile.sex)
+                                                   : default_proportions(profile.sex));
+}
+
+CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverParams& params,
+                                       const TrackingInput& standing,
+                                       const HumanoidProportions& avatar_proportions) {
   if (validate(profile) != ProfileError::ok) {
     return CalibrationError::bad_profile;
   }
@@ -169,6 +179,9 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
   }
   if ((standing.valid_mask & kHmdValid) == 0) {
     return CalibrationError::hmd_not_tracked;
+  }
+  if (!valid(avatar_proportions) || avatar_proportions.chin_height >= params.eye_height_ratio) {
+    return CalibrationError::bad_proportions;
   }
   const float eye_height_ws = standing.hmd.position_ws.y;
   float stature = profile.height_m;
@@ -190,9 +203,7 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
   stature_m_ = stature;
   ground_y_m_ = ground;
   standing_eye_height_m_ = eye_height_ws - ground;
-  HumanoidProportions proportions = params.joint_centre_proportions
-                                        ? joint_centre_proportions(profile.sex)
-                                        : default_proportions(profile.sex);
+  HumanoidProportions proportions = avatar_proportions;
   proportions.leg_slack = params.leg_slack_ratio;
   humanoid_rest_offsets(profile.sex, stature, proportions, rest_offsets_ls_);
   // The eyes (HMD) relative to the head joint, in the head's frame (avatar: +Z forward).
@@ -537,14 +548,28 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     }
   }
   const glm::vec3 body_forward = body_rot * glm::vec3(0.f, 0.f, 1.f);
+  // The pelvis sits at most this share of the trunk's length behind or beside the neck: the trunk
+  // stays at least 45° from horizontal (a deep crouch may raise it, below).
+  float lean_cap_share = 0.7f;
   if (p.crouch_pelvis_share > 0.f) {
     // [embody] Crouch and bend: beyond a dead zone (head bob, nodding), the pelvis follows the
     // head down by a share of its drop (the knees bend) and the trunk flexes at the hips for the
     // rest, which puts the pelvis behind the head.
     const float drop = std::max(
         0.f, standing_eye_height_m_ - (hmd.position_ws.y - ground_y_m_) - p.crouch_dead_zone_m);
-    const float vertical = std::max(trunk_m - (1.f - p.crouch_pelvis_share) * drop, 0.3f * trunk_m);
-    lean -= body_forward * std::sqrt(trunk_m * trunk_m - vertical * vertical);
+    float pelvis_drop = p.crouch_pelvis_share * drop;
+    if (p.crouch_pelvis_max_drop_share > 0.f) {
+      // [embody] The knees fold only so far: the pelvis' share saturates, the hinge takes the rest.
+      const float max_drop = p.crouch_pelvis_max_drop_share * rest_offsets_ls_[J(Joint::hips)].y;
+      // x m / (m + x): slope 1 at the top, never past m; no libm (the tick stays bit-exact).
+      pelvis_drop = pelvis_drop * max_drop / (max_drop + pelvis_drop);
+    }
+    const float vertical = std::max(trunk_m - (drop - pelvis_drop), 0.3f * trunk_m);
+    const float crouch_lean_m = std::sqrt(trunk_m * trunk_m - vertical * vertical);
+    lean -= body_forward * crouch_lean_m;
+    // [embody] Reaching far down the trunk bends over further than any other lean may take it.
+    lean_cap_share =
+        std::max(lean_cap_share, std::min(crouch_lean_m / trunk_m, p.crouch_max_lean_share));
   }
   if (p.hunch_from_hands_gain > 0.f) {
     // [embody] Hunch: hands hanging behind the eyes mean the trunk leans forward.
@@ -562,8 +587,10 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
       }
     }
     const float excess = count > 0 ? std::max(0.f, sum / float(count) - eye_offset_ms_.z) : 0.f;
-    hunch_m_ +=
-        (p.hunch_from_hands_gain * excess - hunch_m_) * (dt_s / (p.hunch_filter_tau_s + dt_s));
+    const float hunch_target = p.hunch_from_hands_gain * excess;
+    hunch_m_ = first_step_ && p.settle_on_first_tick
+                   ? hunch_target
+                   : hunch_m_ + (hunch_target - hunch_m_) * (dt_s / (p.hunch_filter_tau_s + dt_s));
     lean -= body_forward * hunch_m_;
   }
   if (p.crouch_hips_back_factor > 0.f) {
@@ -572,8 +599,8 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     lean -= (body_rot * glm::vec3(0.f, 0.f, 1.f)) * (drop * p.crouch_hips_back_factor);
   }
   const float lean_m = glm::length(lean);
-  if (lean_m > 0.7f * trunk_m) {
-    lean *= 0.7f * trunk_m / lean_m;
+  if (lean_m > lean_cap_share * trunk_m) {
+    lean *= lean_cap_share * trunk_m / lean_m;
   }
   glm::vec3 hips_target =
       neck_ws + lean -
@@ -586,6 +613,15 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   if (first_step_) {
     hips_ws_ = hips_target;
     hips_velocity_ws_ = glm::vec3(0.f);
+    if (p.settle_on_first_tick) {
+      for (int f = 0; f < 2; ++f) {
+        FootRuntime& foot = feet_[f];
+        if (foot.state == FootState::planted) {
+          foot.position_ws = neutral_foot_ws(static_cast<Foot>(f));
+          foot.target_ws = foot.position_ws;
+        }
+      }
+    }
   } else {
     // Implicit Euler of x'' = k (target - x) - c (x' - f target'): unconditionally stable for
     // any dt. f = 0 is the paper's spring; f > 0 [embody] removes the lag behind a moving target.

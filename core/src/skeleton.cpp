@@ -151,6 +151,28 @@ SkeletonError build_skeleton(const RawSkeleton& raw, Skeleton& out) {
   return SkeletonError::ok;
 }
 
+bool valid(const HumanoidProportions& p) {
+  const float fields[] = {p.eye_height,     p.chin_height,       p.shoulder_height,
+                          p.hip_height,     p.knee_height,       p.ankle_height,
+                          p.shoulder_width, p.hip_width,         p.upper_arm_length,
+                          p.forearm_length, p.hand_length,       p.foot_length,
+                          p.eye_forward,    p.upper_trunk_share, p.middle_trunk_share,
+                          p.neck_height,    p.leg_slack};
+  for (const float f : fields) {
+    if (!std::isfinite(f) || f < 0.f) {
+      return false;
+    }
+  }
+  const bool positive = p.ankle_height > 0.f && p.shoulder_width > 0.f && p.hip_width > 0.f &&
+                        p.upper_arm_length > 0.f && p.forearm_length > 0.f && p.hand_length > 0.f &&
+                        p.foot_length > 0.f;
+  const bool ordered = p.ankle_height < p.knee_height && p.knee_height < p.hip_height &&
+                       p.hip_height < p.shoulder_height && p.shoulder_height <= p.neck_height &&
+                       p.neck_height < p.chin_height && p.chin_height < p.eye_height &&
+                       p.eye_height <= 1.f;
+  return positive && ordered && p.upper_trunk_share + p.middle_trunk_share < 1.f;
+}
+
 HumanoidProportions default_proportions(Sex sex) {
   HumanoidProportions p;
   if (sex == Sex::female) {

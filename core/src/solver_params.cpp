@@ -11,49 +11,54 @@ SolverParams SolverParams::embody() {
   // 30, 60 and 90 Hz so that they do not hang on one tick rate; the third round, with
   // tools/eval/tune.py, moved the stance, turn, trunk-twist, crouch and step-size values; the
   // fourth added the trunk's velocity feed-forward, the hand-swing gait phase and the trailing
-  // foot on a head-bob minimum, and re-fitted everything with them). The values are the
-  // search's, unrounded: near its optimum the gait is chaotic (docs/solver.md item 17).
+  // foot on a head-bob minimum, and re-fitted everything with them; the fifth re-fitted with the
+  // settled first tick and the deep bend's limits). The values are the search's, unrounded: near
+  // its optimum the gait is chaotic (docs/solver.md item 17).
   p.max_step_height_m = 0.05f;          // apex 2.5 cm: the seed's 0.5 * |step| is a high knee lift
-  p.hmd_speed_filter_tau_s = 0.0968f;   // §3.3: low-pass instead of raw frame differences
+  p.hmd_speed_filter_tau_s = 0.1446f;   // §3.3: low-pass instead of raw frame differences
   p.hmd_speed_horizontal = true;        // nodding is not walking
   p.trunk_velocity_feedforward = 1.0f;  // the pelvis keeps up with a walking head
-  p.crouch_pelvis_share = 0.7109f;
-  p.crouch_dead_zone_m = 0.0532f;
-  p.hunch_from_hands_gain = 2.0f;
-  p.max_stance_width_m = 0.5236f;  // §3.4.1: "doing a split"
-  p.turn_in_place_rad = 0.5685f;   // 33°
+  p.crouch_pelvis_share = 0.7748f;
+  p.crouch_dead_zone_m = 0.0608f;
+  p.crouch_pelvis_max_drop_share = 0.5742f;  // knees fold so far; reaching down is a hinge
+  p.crouch_max_lean_share = 0.98f;           // the trunk may bend nearly flat to reach the floor
+  p.hunch_from_hands_gain = 1.9909f;
+  p.max_stance_width_m = 0.3875f;  // §3.4.1: "doing a split"
+  p.turn_in_place_rad = 0.6038f;   // 35°
   p.foot_yaw_follows_body = true;
-  p.turn_heading_tau_s = 2.4338f;
+  p.turn_heading_tau_s = 2.0572f;
   p.step_cooldown_s = 0.0217f;
-  p.max_step_length_m = 0.6665f;
+  p.max_step_length_m = 0.7823f;
   p.joint_centre_proportions = true;
-  p.leg_ik_softness_m = 0.0515f;  // soft leg IK: no knee pop at full extension
+  p.leg_ik_softness_m = 0.0642f;  // soft leg IK: no knee pop at full extension
   p.gait_step_duration_s = 0.5567f;
-  p.gait_trigger_m = 0.324f;
+  p.gait_trigger_m = 0.3294f;
   p.gait_predict_s = 0.006f;
-  p.gait_lead_s = 0.2399f;
-  p.hips_yaw_feet_weight = 0.3914f;
+  p.gait_lead_s = 0.2685f;
+  p.hips_yaw_feet_weight = 0.4497f;
   p.step_easing = true;
-  p.stance_width_m = 0.2494f;  // VRIK's footDistance is 0.3 m
+  p.stance_width_m = 0.2351f;  // VRIK's footDistance is 0.3 m
   p.gait_bob_min_m = 0.004f;
-  p.gait_bob_trigger_factor = 1.0333f;
+  p.gait_bob_trigger_factor = 5.0f;
   p.gait_bob_step_share = 0.757f;
   p.gait_bob_delay_s = 0.154f;
   p.gait_trailing_foot_on_bob = true;  // no limp with a long landing lead
   // Hand-swing gait phase: the hands' counter-swing re-times the steps and names the landing
   // foot; the phase lock's shares and gates below are the ones it runs with.
-  p.gait_hand_swing_min_m = 0.0957f;
-  p.gait_hand_lag_s = 0.0553f;
-  p.gait_hand_hysteresis_m = 0.0538f;
-  p.gait_hand_centre_tau_s = 1.7226f;
-  p.gait_unreachable_step_m = 0.0481f;  // a foot the leg cannot reach steps
-  p.gait_swing_share = 0.7492f;
-  p.gait_stance_lead_share = 0.2502f;
-  p.gait_lock_timeout_periods = 1.15f;
+  p.gait_hand_swing_min_m = 0.1081f;
+  p.gait_hand_lag_s = 0.0364f;
+  p.gait_hand_hysteresis_m = 0.0644f;
+  p.gait_hand_centre_tau_s = 1.6727f;
+  p.gait_unreachable_step_m = 0.0398f;  // a foot the leg cannot reach steps
+  p.gait_swing_share = 0.7594f;
+  p.gait_stance_lead_share = 0.4171f;
+  p.gait_lock_timeout_periods = 1.1543f;
   p.gait_lock_min_speed_mps = 0.7f;
-  p.gait_lock_tolerance = 0.1279f;
-  // heel_off_max_m, knee_bend_drop_m and leg_slack_ratio stay 0 and gait_phase_lock false:
-  // measured, they cost more than they saved on the ten clips (docs/solver.md, items 11-13).
+  p.gait_lock_tolerance = 0.0917f;
+  p.settle_on_first_tick = true;  // a user calibrated leaning starts with the feet under the pelvis
+  p.leg_slack_ratio = 0.0055f;    // the search's; 1 cm of slack, knees a touch bent when standing
+  // heel_off_max_m and knee_bend_drop_m stay 0 and gait_phase_lock false: measured, they cost
+  // more than they saved on the ten clips (docs/solver.md, items 11-13).
   return p;
 }
 
@@ -116,6 +121,8 @@ constexpr SolverParamFloat kFloatFields[] = {
     EMBODY_FLOAT_FIELD(hinge_fade_speed_mps),
     EMBODY_FLOAT_FIELD(crouch_pelvis_share),
     EMBODY_FLOAT_FIELD(crouch_dead_zone_m),
+    EMBODY_FLOAT_FIELD(crouch_pelvis_max_drop_share),
+    EMBODY_FLOAT_FIELD(crouch_max_lean_share),
     EMBODY_FLOAT_FIELD(hunch_from_hands_gain),
     EMBODY_FLOAT_FIELD(hunch_filter_tau_s),
     EMBODY_FLOAT_FIELD(leg_reach_drop_max_m),
@@ -156,7 +163,7 @@ constexpr SolverParamBool kBoolFields[] = {
     EMBODY_BOOL_FIELD(reset_on_tracking_loss),   EMBODY_BOOL_FIELD(hmd_speed_horizontal),
     EMBODY_BOOL_FIELD(foot_yaw_follows_body),    EMBODY_BOOL_FIELD(gait_trailing_foot_on_bob),
     EMBODY_BOOL_FIELD(joint_centre_proportions), EMBODY_BOOL_FIELD(step_easing),
-    EMBODY_BOOL_FIELD(gait_phase_lock),
+    EMBODY_BOOL_FIELD(gait_phase_lock),          EMBODY_BOOL_FIELD(settle_on_first_tick),
 };
 #undef EMBODY_BOOL_FIELD
 
@@ -195,7 +202,8 @@ ParamsError validate(const SolverParams& p) {
     return ParamsError::bad_check_distance;
   }
   if (p.gait_swing_share <= 0.f || p.gait_swing_share > 1.f || p.gait_stance_lead_share > 2.f ||
-      p.leg_slack_ratio > 0.1f || p.trunk_velocity_feedforward > 1.f) {
+      p.leg_slack_ratio > 0.1f || p.trunk_velocity_feedforward > 1.f ||
+      p.crouch_max_lean_share >= 1.f) {
     return ParamsError::out_of_range;
   }
   return ParamsError::ok;

@@ -349,6 +349,10 @@ TEST(EmbodyGait, AHeadBobMinimumStepsTheTrailingFootSoALongLeadDoesNotLimp) {
   params.gait_lead_s = 0.342f;
   params.gait_step_duration_s = 0.289f;
   params.gait_bob_trigger_factor = 2.954f;
+  // The start the limp was found with: the feet where calibration put them. (Settled on the
+  // first tick they start a little elsewhere and, the gait being chaotic, this walk happens not
+  // to limp even without the rule.)
+  params.settle_on_first_tick = false;
   int repeats[2];
   for (const bool trailing : {false, true}) {
     params.gait_trailing_foot_on_bob = trailing;
@@ -606,6 +610,7 @@ TEST(EmbodyPosture, CrouchLowersThePelvisAndBendsItBehindTheHead) {
 TEST(EmbodySwitches, HeelOffLiftsTheHeelAboutThePlantedToesInsteadOfDraggingTheFoot) {
   SolverParams params = SolverParams::embody();
   params.heel_off_max_m = 0.05f;
+  params.leg_slack_ratio = 0.f;  // straight legs at rest: the rise goes to the heel at once
   BodySolver solver = calibrated_solver(params);
   SolveOutput out;
   ASSERT_NO_FATAL_FAILURE(stand(solver, out));
@@ -631,6 +636,38 @@ TEST(EmbodySwitches, HeelOffLiftsTheHeelAboutThePlantedToesInsteadOfDraggingTheF
     EXPECT_LT(std::hypot(lift.x, lift.z), 0.02f);  // and is not dragged along
   }
   EXPECT_TRUE(test::all_finite(out));
+}
+
+TEST(EmbodyPosture, ReachingToTheFloorBendsOverRatherThanSittingOnIt) {
+  // The eyes go down from 1.63 m to 0.6 m (picking something up from the floor). With every lean
+  // held to 0.7 of the trunk and the pelvis taking its full share of the drop, the pelvis ends a
+  // hand's breadth above the floor; with the knees' limit and a crouch that may bend the trunk
+  // nearly flat, it stays near half its standing height, well behind the head.
+  const auto pelvis_at_the_bottom = [](float max_drop_share, float max_lean_share) {
+    SolverParams params = SolverParams::embody();
+    params.crouch_pelvis_max_drop_share = max_drop_share;
+    params.crouch_max_lean_share = max_lean_share;
+    BodySolver solver = calibrated_solver(params);
+    SolveOutput out;
+    for (int tick = 0; tick < 120; ++tick) {
+      const float eye =
+          test::kEyeHeightM - (test::kEyeHeightM - 0.6f) * std::min(1.f, float(tick) / 60.f);
+      TrackingInput in = standing_input(0.f, 0.f, 0.f, eye);
+      in.hmd.orientation_ws = glm::angleAxis(-1.2f, glm::vec3(1.f, 0.f, 0.f));  // looking down
+      EXPECT_EQ(solver.step(kDt, in, out), InputError::ok);
+    }
+    EXPECT_TRUE(test::all_finite(out));
+    return out.world[index_of(Joint::hips)].position;
+  };
+  const glm::vec3 sitting = pelvis_at_the_bottom(0.f, 0.f);
+  const glm::vec3 bent = pelvis_at_the_bottom(0.5f, 0.95f);
+  std::printf(
+      "pelvis with the eyes at 0.6 m: %.2f m up without the limits, %.2f m with them "
+      "(%.2f m behind the eyes)\n",
+      sitting.y, bent.y, bent.z);
+  EXPECT_LT(sitting.y, 0.3f);
+  EXPECT_GT(bent.y, 0.4f);
+  EXPECT_GT(bent.z, 0.4f);  // forward is -Z: the pelvis is behind the head
 }
 
 TEST(EmbodyPosture, HandsHangingBehindTheEyesMoveThePelvisBack) {
@@ -870,6 +907,52 @@ TEST(Calibration, ScalesTheAvatarToTheEyeHeight) {
   EXPECT_EQ(solver.ground_y_m(), 0.f);
 }
 
+TEST(Calibration, TakesTheAvatarsOwnProportions) {
+  // The default proportions through the overload give the same body, bit for bit.
+  BodySolver plain = calibrated_solver(SolverParams::embody());
+  BodySolver same;
+  ASSERT_EQ(same.calibrate(BodyProfile::average_male(), SolverParams::embody(), standing_input(),
+                           joint_centre_proportions(Sex::male)),
+            CalibrationError::ok);
+  SolveOutput a, b;
+  ASSERT_EQ(plain.step(kDt, standing_input(), a), InputError::ok);
+  ASSERT_EQ(same.step(kDt, standing_input(), b), InputError::ok);
+  EXPECT_EQ(std::memcmp(&a.world, &b.world, sizeof(a.world)), 0);
+
+  // Longer legs (hip joints at 0.58 H instead of 0.55 H, knees at 0.30 H): the rest pose has
+  // them and the standing avatar's hip joints are higher by the difference.
+  HumanoidProportions leggy = joint_centre_proportions(Sex::male);
+  leggy.hip_height = 0.58f;
+  leggy.knee_height = 0.30f;
+  BodySolver solver;
+  ASSERT_EQ(
+      solver.calibrate(BodyProfile::average_male(), SolverParams::seed(), standing_input(), leggy),
+      CalibrationError::ok);
+  const float h = solver.stature_m();
+  const auto& rest = solver.rest_offsets_ls();
+  EXPECT_NEAR(glm::length(rest[index_of(Joint::left_lower_leg)]), (0.58f - 0.30f) * h, 1e-5f);
+  EXPECT_NEAR(glm::length(rest[index_of(Joint::left_foot)]), (0.30f - 0.030f) * h, 1e-5f);
+  EXPECT_NEAR(rest[index_of(Joint::hips)].y, 0.58f * h, 1e-5f);
+}
+
+TEST(Errors, CalibrationRejectsProportionsThatAreNotABody) {
+  BodySolver solver;
+  HumanoidProportions p = default_proportions(Sex::male);
+  p.knee_height = p.hip_height + 0.01f;  // knees above the hips
+  EXPECT_EQ(solver.calibrate(BodyProfile{}, SolverParams::seed(), standing_input(), p),
+            CalibrationError::bad_proportions);
+  p = default_proportions(Sex::male);
+  p.upper_arm_length = std::nanf("");
+  EXPECT_EQ(solver.calibrate(BodyProfile{}, SolverParams::seed(), standing_input(), p),
+            CalibrationError::bad_proportions);
+  p = default_proportions(Sex::male);
+  p.chin_height = 0.95f;  // the head joint above the eyes (SolverParams::eye_height_ratio 0.936)
+  EXPECT_EQ(solver.calibrate(BodyProfile{}, SolverParams::seed(), standing_input(), p),
+            CalibrationError::bad_proportions);
+  EXPECT_FALSE(solver.calibrated());
+  EXPECT_EQ(to_string(CalibrationError::bad_proportions), "bad_proportions");
+}
+
 TEST(Calibration, FixedAvatarMovesTheGroundToMatchEyeHeight) {
   SolverParams params = SolverParams::seed();
   params.calibration_mode = CalibrationMode::fixed_avatar_ground_offset;
@@ -882,6 +965,41 @@ TEST(Calibration, FixedAvatarMovesTheGroundToMatchEyeHeight) {
   SolveOutput out;
   ASSERT_EQ(solver.step(kDt, standing_input(0, 0, 0, 1.5f), out), InputError::ok);
   EXPECT_EQ(out.feet[0].position_ws.y, solver.ground_y_m());
+}
+
+TEST(Calibration, SettleOnFirstTickStandsTheFeetUnderAHunchedUsersPelvis) {
+  // Calibrated bent over a table: the hands hang 35 cm behind the eyes, so the hunch puts the
+  // pelvis well behind the head. The paper's calibration stands the feet under the head.
+  TrackingInput hunched = standing_input();
+  hunched.left_controller.position_ws.z += 0.3f;
+  hunched.right_controller.position_ws.z += 0.3f;
+  const auto first_tick = [&](bool settle) {
+    SolverParams params = SolverParams::embody();
+    params.settle_on_first_tick = settle;
+    BodySolver solver;
+    EXPECT_EQ(solver.calibrate(BodyProfile::average_male(), params, hunched), CalibrationError::ok);
+    SolveOutput out;
+    EXPECT_EQ(solver.step(kDt, hunched, out), InputError::ok);
+    const glm::vec3 feet = 0.5f * (out.feet[0].position_ws + out.feet[1].position_ws);
+    const glm::vec3 pelvis = out.world[index_of(Joint::hips)].position;
+    SolveOutput later;
+    for (int tick = 0; tick < 120; ++tick) {
+      EXPECT_EQ(solver.step(kDt, hunched, later), InputError::ok);
+    }
+    const glm::vec3 settled = later.world[index_of(Joint::hips)].position;
+    return std::pair{glm::length(glm::vec2(feet.x - pelvis.x, feet.z - pelvis.z)),
+                     glm::length(settled - pelvis)};
+  };
+  const auto [off_feet_m, off_drift_m] = first_tick(false);
+  const auto [on_feet_m, on_drift_m] = first_tick(true);
+  std::printf(
+      "feet midpoint to pelvis on the first tick: %.3f m (paper), %.3f m (settled); "
+      "pelvis moves %.3f / %.3f m over the next 2 s\n",
+      off_feet_m, on_feet_m, off_drift_m, on_drift_m);
+  EXPECT_GT(off_feet_m, 0.02f);  // under the head, not the pelvis
+  EXPECT_GT(off_drift_m, 0.2f);  // then the pelvis slides back as the hunch filter fills
+  EXPECT_LT(on_feet_m, 1e-3f);
+  EXPECT_LT(on_drift_m, 0.01f);  // settled: it starts where it stays
 }
 
 TEST(Trunk, SpringDamperSettlesWithoutOvershootAtEveryDt) {

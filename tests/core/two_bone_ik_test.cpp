@@ -1,6 +1,7 @@
 #include "embody/core/two_bone_ik.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <glm/geometric.hpp>
@@ -55,6 +56,20 @@ TEST(TwoBoneIk, PoleParallelToTheChainStillGivesAFiniteBend) {
   EXPECT_TRUE(r.reached);
   EXPECT_NEAR(glm::length(r.mid_ws - kRoot), 0.45f, 1e-5f);
   EXPECT_VEC3_NEAR(r.end_ws, glm::vec3(0.f, 0.4f, 0.f), 1e-6f);
+}
+
+TEST(ExpOfNonpositive, MatchesLibmWithinAFewUlpsAndIsZeroFarDown) {
+  double worst = 0.0;
+  for (int i = 0; i <= 20000; ++i) {
+    const float x = -20.f * float(i) / 20000.f;
+    const double exact = std::exp(double(x));
+    worst = std::max(worst, std::fabs(double(exp_of_nonpositive(x)) - exact) / exact);
+  }
+  std::printf("exp_of_nonpositive on [-20, 0]: worst relative error %.2e\n", worst);
+  EXPECT_LT(worst, 3e-7);
+  EXPECT_EQ(exp_of_nonpositive(0.f), 1.f);
+  EXPECT_EQ(exp_of_nonpositive(-100.f), 0.f);
+  EXPECT_EQ(exp_of_nonpositive(std::nanf("")), 0.f);
 }
 
 TEST(SoftReach, IsTheDistanceUntilTheSoftZoneThenApproachesTheChainLengthSmoothly) {

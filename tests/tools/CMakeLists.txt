@@ -27,6 +27,12 @@ if(TARGET embody-eval)
     EMBODY_MOCAP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../data/mocap")
   gtest_discover_tests(eval_accuracy_test DISCOVERY_TIMEOUT 60)
 
+  # The solver driver's measured-body protocol (embody-eval --body measured).
+  add_executable(eval_solve_test solve_test.cpp)
+  target_link_libraries(eval_solve_test PRIVATE embody_eval_solve embody_test_support)
+  target_include_directories(eval_solve_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(eval_solve_test DISCOVERY_TIMEOUT 60)
+
   # tools/eval/tune.py (the parameter search of docs/solver.md item 14), three iterations.
   find_package(Python3 COMPONENTS Interpreter)
   if(Python3_Interpreter_FOUND)

@@ -108,6 +108,7 @@ TEST_F(EvalCli, RejectsBadUsage) {
   EXPECT_EQ(run("--mode fast x.bvh").status, 2);
   EXPECT_EQ(run("--tick-hz 0 x.bvh").status, 2);
   EXPECT_EQ(run("--frobnicate x.bvh").status, 2);
+  EXPECT_EQ(run("--body tall x.bvh").status, 2);
   const CliRun help = run("--help");
   EXPECT_EQ(help.status, 0);
   EXPECT_NE(help.output.find("--mode seed|embody"), std::string::npos);
@@ -147,6 +148,20 @@ TEST_F(EvalCli, ParamsFileOverridesThePresetByFieldName) {
   const CliRun solved = run("--params " + params + " " + clip);
   ASSERT_EQ(solved.status, 0) << solved.output;
   EXPECT_NE(solved.output.find("mode embody+params"), std::string::npos) << solved.output;
+}
+
+TEST_F(EvalCli, MeasuredBodyIsNamedInTheTableAndSolvesTheClip) {
+  const std::string clip =
+      write("tiny_mb.bvh", embody::eval::testing::mb_clip_with_tpose(240, 0.0));
+  const std::string json = (dir_ / "out.json").string();
+  const CliRun r = run("--body measured --json " + json + " " + clip);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("mode embody, measured body"), std::string::npos) << r.output;
+  std::ifstream in(json);
+  const nlohmann::json doc = nlohmann::json::parse(in);
+  EXPECT_EQ(doc["mode"], "embody, measured body");
+  // Standing still on its own straight legs, the solved body is within a few cm of the captured.
+  EXPECT_LT(doc["mean"]["mpjpe_lower_cm"].get<double>(), 5.0) << doc["mean"].dump();
 }
 
 TEST_F(EvalCli, ParamsFileErrorsNameTheField) {

@@ -57,6 +57,8 @@ SEARCHED = {
     "trunk_velocity_feedforward": (0.0, 1.0),
     "leg_ik_softness_m": (0.0, 0.1),
     "gait_unreachable_step_m": (0.0, 0.15),
+    "crouch_pelvis_max_drop_share": (0.2, 0.9),
+    "crouch_max_lean_share": (0.7, 0.98),
 }
 
 

@@ -28,6 +28,11 @@ options:
   --mode seed|embody  solver parameters: seed = the paper's (SolverParams::seed()),
                       embody = ours (SolverParams::embody()); default embody
   --tick-hz HZ        solver tick rate; the capture is resampled to it (default 60)
+  --body calibrated|measured
+                      the avatar's body: calibrated = the default humanoid scaled to the eye
+                      height of the clip's first second, as a headset calibrates (default);
+                      measured = the captured subject's own bone lengths and upright height, as
+                      the learned methods are scored with each subject's body shape
   --params FILE.json  override fields of the mode's preset by name, e.g. {"gait_swing_share": 0.7}
                       (SolverParams' member names; numbers and true/false)
   --print-params      print the effective solver parameters (the mode's preset with --params
@@ -52,6 +57,7 @@ int usage_error(const std::string& message) {
 int main(int argc, char** argv) {
   using namespace embody::eval;
   std::string mode = "embody";
+  std::string body = "calibrated";
   double tick_hz = 60.0;
   std::string json_path, dump_path, params_path;
   bool print_params = false;
@@ -69,6 +75,13 @@ int main(int argc, char** argv) {
         return usage_error("--mode takes seed or embody");
       }
       mode = v;
+    } else if (arg == "--body") {
+      const char* v = value();
+      if (v == nullptr ||
+          (std::string_view(v) != "calibrated" && std::string_view(v) != "measured")) {
+        return usage_error("--body takes calibrated or measured");
+      }
+      body = v;
     } else if (arg == "--tick-hz") {
       const char* v = value();
       char* end = nullptr;
@@ -127,6 +140,9 @@ int main(int argc, char** argv) {
   if (files.empty()) {
     return usage_error("no clip given");
   }
+  if (body == "measured") {
+    mode += ", measured body";
+  }
   CaptureOptions options;
   options.tick_hz = tick_hz;
   std::vector<ClipResult> results;
@@ -144,7 +160,8 @@ int main(int argc, char** argv) {
       result.eye_height_m = capture.eye_height_m;
       result.captured = capture.joints;
       result.tracking = capture.tracking;
-      result.solved = solve_capture(capture, params);
+      result.solved = solve_capture(
+          capture, params, body == "measured" ? BodyModel::kMeasured : BodyModel::kCalibrated);
       result.metrics = compute_metrics(result.captured, result.solved, tick_hz);
       results.push_back(std::move(result));
     } catch (const std::exception& e) {

@@ -1,9 +1,12 @@
 #include "embody/eval/solve.h"
 
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -23,13 +26,13 @@ glm::quat to_float(const glm::dquat& q) {
                                   static_cast<float>(q.y), static_cast<float>(q.z)));
 }
 
-// The solver puts the wrist at grip + R * (0, 0, grip_to_wrist_m); the captured wrist is where
-// the wrist must end up, so the controller is placed that far before it.
+// The captured wrist is where the solved wrist must end up, so the controller is placed at the
+// grip behind it.
 core::Pose controller_pose(const DevicePose& wrist, float grip_to_wrist_m) {
+  const DevicePose grip = controller_from_wrist(wrist, grip_to_wrist_m);
   core::Pose pose;
-  pose.orientation_ws = to_float(wrist.rotation);
-  pose.position_ws =
-      to_float(wrist.position) - pose.orientation_ws * glm::vec3(0.f, 0.f, grip_to_wrist_m);
+  pose.orientation_ws = to_float(grip.rotation);
+  pose.position_ws = to_float(grip.position);
   return pose;
 }
 
@@ -44,7 +47,105 @@ core::TrackingInput input_at(const TrackedTick& tick, float grip_to_wrist_m) {
   return input;
 }
 
+double median_of(std::vector<double> values) {
+  if (values.empty()) {
+    return 0.0;
+  }
+  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  return *mid;
+}
+
 }  // namespace
+
+MeasuredBody measure_body(const Capture& capture, float eye_height_ratio) {
+  // Bone lengths do not change over a clip (BVH offsets are fixed), but the compared joints are
+  // resampled, so medians over the ticks stand in for them.
+  const auto length = [&](CompareJoint a, CompareJoint b) {
+    std::vector<double> v;
+    v.reserve(capture.joints.size());
+    for (const JointPositions& p : capture.joints) {
+      v.push_back(glm::length(p[a] - p[b]));
+    }
+    return median_of(std::move(v));
+  };
+  const auto mean2 = [&](CompareJoint l1, CompareJoint l2, CompareJoint r1, CompareJoint r2) {
+    return 0.5 * (length(l1, l2) + length(r1, r2));
+  };
+  const double thigh = mean2(kLeftHip, kLeftKnee, kRightHip, kRightKnee);
+  const double shank = mean2(kLeftKnee, kLeftAnkle, kRightKnee, kRightAnkle);
+  const double foot = mean2(kLeftAnkle, kLeftToe, kRightAnkle, kRightToe);
+  const double upper_arm = mean2(kLeftShoulder, kLeftElbow, kRightShoulder, kRightElbow);
+  const double forearm = mean2(kLeftElbow, kLeftWrist, kRightElbow, kRightWrist);
+  const double hip_separation = length(kLeftHip, kRightHip);
+  const double shoulder_separation = length(kLeftShoulder, kRightShoulder);
+  // The trunk as long as it gets (a spine bent over a ball is shorter pelvis to neck than an
+  // upright one): the 95th percentile over the clip.
+  std::vector<double> trunk_lengths;
+  for (const JointPositions& p : capture.joints) {
+    trunk_lengths.push_back(glm::length(p[kNeck] - p[kPelvis]));
+  }
+  std::sort(trunk_lengths.begin(), trunk_lengths.end());
+  const double trunk = trunk_lengths[trunk_lengths.size() * 19 / 20];
+  const double neck_to_head = length(kNeck, kHead);
+  // Along the trunk (pelvis -> neck): how far the shoulder joints sit below the neck, from the
+  // quarter of the ticks with the most upright trunk (bent over a ball, the shoulders roll forward
+  // and up the trunk's axis); never above the neck. The ankle's height over a flat foot: a low
+  // percentile of the ankles' height (the lowest ticks are the planted ones).
+  std::vector<std::pair<double, double>> upright_and_drop;
+  std::vector<double> eye_up, eye_forward, ankle_heights;
+  for (std::size_t t = 0; t < capture.joints.size(); ++t) {
+    const JointPositions& p = capture.joints[t];
+    const glm::dvec3 axis = glm::normalize(p[kNeck] - p[kPelvis]);
+    upright_and_drop.emplace_back(
+        -axis.y, glm::dot(p[kNeck] - 0.5 * (p[kLeftShoulder] + p[kRightShoulder]), axis));
+    const TrackedTick& tick = capture.tracking[t];
+    // The eyes above the head joint along the neck's axis (neck -> head), and ahead of it: the
+    // HMD's own frame is level at the clip's first frame, whatever the head's pitch was then.
+    const glm::dvec3 skull_up = glm::normalize(p[kHead] - p[kNeck]);
+    const glm::dvec3 eyes = tick.hmd.position - p[kHead];
+    const double up = glm::dot(eyes, skull_up);
+    eye_up.push_back(up);
+    eye_forward.push_back(glm::length(eyes - up * skull_up));
+    ankle_heights.push_back(std::min(p[kLeftAnkle].y, p[kRightAnkle].y));
+  }
+  std::sort(upright_and_drop.begin(), upright_and_drop.end());
+  std::vector<double> shoulder_drop;
+  for (std::size_t i = 0; i < std::max<std::size_t>(1, upright_and_drop.size() / 4); ++i) {
+    shoulder_drop.push_back(upright_and_drop[i].second);
+  }
+  std::sort(ankle_heights.begin(), ankle_heights.end());
+  const double ankle = ankle_heights[ankle_heights.size() / 20];
+  const double knee_height = ankle + shank;
+  const double hip_height = knee_height + thigh;
+  const double neck_height = hip_height + trunk;
+  const double head_height = neck_height + neck_to_head;
+  const double eye_height = head_height + median_of(eye_up);
+  const double stature = eye_height / eye_height_ratio;
+
+  MeasuredBody body;
+  body.eye_height_m = eye_height;
+  body.stature_m = stature;
+  core::HumanoidProportions& q = body.proportions;
+  q.eye_height = eye_height_ratio;
+  q.chin_height = static_cast<float>(head_height / stature);
+  q.neck_height = static_cast<float>(neck_height / stature);
+  q.shoulder_height =
+      static_cast<float>((neck_height - std::max(median_of(shoulder_drop), 0.0)) / stature);
+  q.hip_height = static_cast<float>(hip_height / stature);
+  q.knee_height = static_cast<float>(knee_height / stature);
+  q.ankle_height = static_cast<float>(ankle / stature);
+  q.shoulder_width = static_cast<float>(shoulder_separation / stature);
+  q.hip_width = static_cast<float>(2.0 * hip_separation / stature);
+  q.upper_arm_length = static_cast<float>(upper_arm / stature);
+  q.forearm_length = static_cast<float>(forearm / stature);
+  // The rest foot runs 0.7 ankle heights down and 0.55 foot lengths forward (skeleton.cpp).
+  const double drop = 0.7 * ankle;
+  q.foot_length =
+      static_cast<float>(std::sqrt(std::max(foot * foot - drop * drop, 0.0)) / 0.55 / stature);
+  q.eye_forward = static_cast<float>(median_of(eye_forward) / stature);
+  return body;
+}
 
 JointPositions compared_from_solver(const glm::dvec3* j) {
   using core::Joint;
@@ -136,8 +237,8 @@ std::vector<JointPositions> solve_capture(const Capture& capture, SolverMode mod
   return solve_capture(capture, params_for(mode));
 }
 
-std::vector<JointPositions> solve_capture(const Capture& capture,
-                                          const core::SolverParams& params) {
+std::vector<JointPositions> solve_capture(const Capture& capture, const core::SolverParams& params,
+                                          BodyModel body_model) {
   if (capture.tracking.empty()) {
     return {};
   }
@@ -146,8 +247,15 @@ std::vector<JointPositions> solve_capture(const Capture& capture,
   core::TrackingInput standing = input_at(capture.tracking.front(), params.grip_to_wrist_m);
   standing.hmd.position_ws.y = static_cast<float>(capture.eye_height_m);
   core::BodySolver solver;
-  const core::CalibrationError calibration =
-      solver.calibrate(core::BodyProfile::average_male(), params, standing);
+  core::CalibrationError calibration;
+  if (body_model == BodyModel::kMeasured) {
+    const MeasuredBody body = measure_body(capture, params.eye_height_ratio);
+    standing.hmd.position_ws.y = static_cast<float>(body.eye_height_m);
+    calibration =
+        solver.calibrate(core::BodyProfile::average_male(), params, standing, body.proportions);
+  } else {
+    calibration = solver.calibrate(core::BodyProfile::average_male(), params, standing);
+  }
   if (calibration != core::CalibrationError::ok) {
     throw std::runtime_error(capture.name + ": the solver refused calibration (" +
                              std::string(core::to_string(calibration)) + ", eye height " +

@@ -97,6 +97,7 @@ enum class CalibrationError : std::uint8_t {
   bad_input,            // validate(TrackingInput) failed
   hmd_not_tracked,      // the standing input has no valid HMD pose
   height_out_of_range,  // the stature implied by the eye height is outside 1.0..2.5 m
+  bad_proportions,      // validate(HumanoidProportions) failed (the overload that takes them)
 };
 std::string_view to_string(CalibrationError error);
 
@@ -107,6 +108,13 @@ class BodySolver {
   // called again at any time (it resets the solver). On error the solver is left unchanged.
   CalibrationError calibrate(const BodyProfile& profile, const SolverParams& params,
                              const TrackingInput& standing);
+  // The same with the avatar's own proportions (fractions of stature; e.g. measured from the
+  // avatar model the user wears, or from a capture's skeleton) instead of the default humanoid's
+  // (SolverParams::joint_centre_proportions picks which default). params.leg_slack_ratio still
+  // applies. Stature still comes from the eye height: stature = eye height /
+  // params.eye_height_ratio, so `proportions.eye_height` should equal params.eye_height_ratio.
+  CalibrationError calibrate(const BodyProfile& profile, const SolverParams& params,
+                             const TrackingInput& standing, const HumanoidProportions& proportions);
 
   // One tick of `dt_s` seconds (the caller's fixed dt, 1/120 to 1/30 s typical; accepted (0,
   // 0.25]). Validates `input` first; on error returns it and leaves both the solver and `out`

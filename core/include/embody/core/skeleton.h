@@ -162,6 +162,11 @@ struct HumanoidProportions {
   float leg_slack = 0.f;
 };
 
+// True when every field is finite, the lengths and widths are positive (leg_slack, eye_forward and
+// the trunk shares may be 0) and the heights stand in order: ankle < knee < hip < shoulder <= neck
+// < chin < eye <= 1 (stature), with the trunk shares summing to less than 1.
+bool valid(const HumanoidProportions& proportions);
+
 // The default proportions for a sex. Drillis & Contini do not differ by sex; the trunk split does
 // (de Leva 1996: UPT/MPT/LPT length ratios differ between males and females).
 HumanoidProportions default_proportions(Sex sex);

@@ -132,6 +132,16 @@ struct SolverParams {
   float crouch_pelvis_share = 0.f;
   // Only the part of the head's drop beyond this counts for the crouch and bend, metres.
   float crouch_dead_zone_m = 0.f;
+  // [embody] Knees fold only so far: the pelvis' share of a deep bend saturates softly (x d / (d +
+  // x), x = share * drop, d = this fraction of the pelvis' standing height) and the trunk flexes
+  // for the rest, so reaching to the floor is a hinge over bent knees, not a pelvis on the floor.
+  // 0 = no limit (the share holds at any depth).
+  float crouch_pelvis_max_drop_share = 0.f;
+  // [embody] Every lean of the trunk (hinge, hunch, crouch) is held to 0.7 of its length, at least
+  // 45° from horizontal; the crouch's own lean may go up to this share (a deep bend to the floor
+  // is a trunk nearly flat over half-bent knees, not a pelvis on the floor). In [0, 1); below
+  // 0.7 (and 0, the default) it changes nothing.
+  float crouch_max_lean_share = 0.f;
   // Hunch from the hands: hanging arms hang from the shoulders, so hands that sit farther behind
   // the eyes (along the heading) than a standing body's eyes are ahead of its shoulders tell
   // that the trunk leans forward; the pelvis is moved back behind the neck by this gain times
@@ -230,6 +240,11 @@ struct SolverParams {
   // ankle is more than this beyond the leg's reach steps (the distance trigger fires for it),
   // metres: it would otherwise hang in the air behind the body. 0 = off.
   float gait_unreachable_step_m = 0.f;
+  // [embody] The first tick after calibration starts the body settled: the hunch filter at its
+  // target and the planted feet under the pelvis where that tick puts it (the paper's
+  // calibration stands them under the head, so a user leaning at calibration starts with the
+  // feet off to one side and keeps them there until a step).
+  bool settle_on_first_tick = false;
 
   // The paper's values (FIELD.md §1 readings).
   static SolverParams seed() { return SolverParams{}; }

@@ -5,6 +5,7 @@
 #include <string_view>
 #include <vector>
 
+#include "embody/core/skeleton.h"
 #include "embody/core/solver_params.h"
 #include "embody/eval/capture.h"
 
@@ -15,7 +16,24 @@ enum class SolverMode { kSeed, kEmbody };  // SolverParams::seed() / SolverParam
 // The solved compared joints per tick (capture.joints' layout). Throws std::runtime_error naming
 // the clip when calibration fails or the solver rejects an input.
 std::vector<JointPositions> solve_capture(const Capture& capture, SolverMode mode);
-std::vector<JointPositions> solve_capture(const Capture& capture, const core::SolverParams& params);
+// Which body the solver is given. kCalibrated: the default humanoid scaled to the eye height of
+// the clip's first second, as a headset calibrates (the default). kMeasured: the captured
+// subject's own proportions and upright size (measure_body), as the learned methods' AMASS
+// protocol gives the network each subject's body shape.
+enum class BodyModel { kCalibrated, kMeasured };
+
+std::vector<JointPositions> solve_capture(const Capture& capture, const core::SolverParams& params,
+                                          BodyModel body_model = BodyModel::kCalibrated);
+
+// The captured subject's body in the solver's terms: bone lengths (medians over the clip), the
+// ankles' height over a flat foot, the eyes' offset from the head joint, stacked upright into an
+// eye height; proportions are fractions of stature = eye height / eye_height_ratio.
+struct MeasuredBody {
+  core::HumanoidProportions proportions;
+  double eye_height_m = 0.0;
+  double stature_m = 0.0;
+};
+MeasuredBody measure_body(const Capture& capture, float eye_height_ratio);
 
 // The preset of a mode.
 core::SolverParams params_for(SolverMode mode);
