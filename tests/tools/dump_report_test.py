@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """tools/eval/dump_report.py end to end: on a dump of the bundled walk it reports every section,
-and the hands' swing against the captured feet is the strong negative correlation docs/solver.md
-item 16 quotes; a missing file and an unknown clip are refused.
+the hands' swing against the captured feet is the strong negative correlation docs/solver.md
+item 16 quotes, and the what-ifs are ordered (captured feet and pelvis both < feet < solved); a
+missing file and an unknown clip are refused.
 
     python3 tests/tools/dump_report_test.py EMBODY_EVAL_BINARY
 """
@@ -37,13 +38,20 @@ def main():
         # The captured legs are longer than the solver's (thigh + shank, cm).
         lengths = [float(x) for x in re.findall(r"thigh \+ shank (\d+\.\d) cm", out)]
         assert len(lengths) == 2 and lengths[0] > lengths[1], out
+        # The what-ifs: the captured feet and the captured pelvis each bring the solved body
+        # closer, both together closest.
+        what_if = re.search(r"lower body cm: solved (\d+\.\d); with the captured feet (\d+\.\d); "
+                            r"with the captured pelvis (\d+\.\d); with both (\d+\.\d)", out)
+        assert what_if, out
+        solved, feet, pelvis, both = (float(x) for x in what_if.groups())
+        assert both < feet < solved and both <= pelvis <= solved + 0.5, out
         missing = subprocess.run([sys.executable, REPORT, os.path.join(work, "none.csv")],
                                  capture_output=True, text=True, check=False)
         assert missing.returncode != 0 and "cannot read" in missing.stderr, missing.stderr
         unknown = subprocess.run([sys.executable, REPORT, dump, "--clip", "zzz"],
                                  capture_output=True, text=True, check=False)
         assert unknown.returncode != 0 and "no clip" in unknown.stderr, unknown.stderr
-        print("dump_report.py: sections, hand-swing correlation, errors OK")
+        print("dump_report.py: sections, hand-swing correlation, what-ifs, errors OK")
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

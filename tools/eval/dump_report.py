@@ -14,7 +14,13 @@ For each clip it prints:
     and the lag (ms) at which the hands' separation best predicts the captured feet's (positive:
     the feet follow the hands);
   - the 99th percentile of the knees' jerk (m/s^3, the third finite difference x fps^3), captured
-    and solved.
+    and solved;
+  - what-ifs for the lower body's MPJPE (cm): as solved; with the captured feet (ankles and toes
+    replaced, the knees re-solved by two-bone IK from the solved hip joints, with the solved
+    thigh and shank lengths, bending the way the solved knee bends); with the captured pelvis
+    (the solved lower body moved by the pelvis' error); with both. They bound what better foot
+    placement, or a better pelvis, could buy with this body model.
+With more than one clip, a last line gives the what-ifs' means over the clips.
 Standard library only; the dump's columns are named in docs/accuracy.md.
 """
 import argparse
@@ -82,11 +88,65 @@ def point(row, body, joint):
     return tuple(float(row[f"{body}_{joint}_{a}"]) for a in "xyz")
 
 
+def add(a, b):
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+def scale(a, k):
+    return (a[0] * k, a[1] * k, a[2] * k)
+
+
+def knee_by_ik(hip, ankle, thigh, shank, bend_towards):
+    """Two-bone IK: the knee for a leg from `hip` to `ankle`, bending towards `bend_towards`."""
+    reach = sub(ankle, hip)
+    d = norm(reach)
+    if d < 1e-9:
+        return add(hip, (0.0, -thigh, 0.0))
+    along = scale(reach, 1.0 / d)
+    d = min(max(d, abs(thigh - shank) + 1e-6), thigh + shank - 1e-6)
+    cos_hip = (thigh * thigh + d * d - shank * shank) / (2.0 * thigh * d)
+    sin_hip = math.sqrt(max(0.0, 1.0 - cos_hip * cos_hip))
+    pole = sub(bend_towards, hip)
+    perp = sub(pole, scale(along, dot(pole, along)))
+    length = norm(perp)
+    perp = scale(perp, 1.0 / length) if length > 1e-9 else (0.0, 0.0, 1.0)
+    return add(hip, add(scale(along, thigh * cos_hip), scale(perp, thigh * sin_hip)))
+
+
+def what_ifs(rows):
+    """Lower-body MPJPE (cm): solved, with the captured feet, with the captured pelvis, both."""
+    sums = [0.0, 0.0, 0.0, 0.0]
+    for r in rows:
+        cap = {j: point(r, "cap", j) for j in LOWER}
+        sol = {j: point(r, "sol", j) for j in LOWER}
+        feet = dict(sol)
+        for side in ("left", "right"):
+            hip, knee, ankle = sol[side + "Hip"], sol[side + "Knee"], sol[side + "Ankle"]
+            thigh, shank = norm(sub(knee, hip)), norm(sub(ankle, knee))
+            feet[side + "Ankle"] = cap[side + "Ankle"]
+            feet[side + "Toe"] = cap[side + "Toe"]
+            feet[side + "Knee"] = knee_by_ik(hip, cap[side + "Ankle"], thigh, shank, knee)
+        shift = sub(cap["pelvis"], sol["pelvis"])
+        moved = {j: add(p, shift) for j, p in sol.items()}
+        both = {j: (cap[j] if j.endswith(("Ankle", "Toe")) else p) for j, p in moved.items()}
+        for side in ("left", "right"):
+            hip, knee = moved[side + "Hip"], moved[side + "Knee"]
+            thigh = norm(sub(sol[side + "Knee"], sol[side + "Hip"]))
+            shank = norm(sub(sol[side + "Ankle"], sol[side + "Knee"]))
+            both[side + "Knee"] = knee_by_ik(hip, cap[side + "Ankle"], thigh, shank, knee)
+        for k, body in enumerate((sol, feet, moved, both)):
+            sums[k] += statistics.fmean(norm(sub(body[j], cap[j])) for j in LOWER)
+    return [100.0 * s / len(rows) for s in sums]
+
+
+WHAT_IF_LABELS = ("solved", "with the captured feet", "with the captured pelvis", "with both")
+
+
 def report(name, rows, out):
     n = len(rows)
     if n < 4:
         print(f"{name}: {n} ticks, too few", file=out)
-        return
+        return None
     dt = float(rows[1]["t_s"]) - float(rows[0]["t_s"])
     print(f"{name} ({n} ticks)", file=out)
     # Error per joint in the captured pelvis' frame.
@@ -153,6 +213,11 @@ def report(name, rows, out):
                 jerks.append(norm(d3) / dt ** 3)
         print(f"  {'captured' if body == 'cap' else 'solved  '} knee jerk p99 "
               f"{percentile(jerks, 0.99):.0f} m/s^3", file=out)
+    figures = what_ifs(rows)
+    print("  lower body cm: " + "; ".join(f"{label} {value:.1f}"
+                                         for label, value in zip(WHAT_IF_LABELS, figures)),
+          file=out)
+    return figures
 
 
 def main():
@@ -168,8 +233,12 @@ def main():
     chosen = [c for c in clips if c.startswith(args.clip)]
     if not chosen:
         sys.exit(f"dump_report.py: no clip in {args.dump} starts with {args.clip!r}")
-    for name in chosen:
-        report(name, clips[name], sys.stdout)
+    results = [report(name, clips[name], sys.stdout) for name in chosen]
+    results = [r for r in results if r is not None]
+    if len(results) > 1:
+        means = [statistics.fmean(r[k] for r in results) for k in range(len(WHAT_IF_LABELS))]
+        print(f"mean over {len(results)} clips, lower body cm: " +
+              "; ".join(f"{label} {value:.1f}" for label, value in zip(WHAT_IF_LABELS, means)))
 
 
 if __name__ == "__main__":
