@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <filesystem>
 
 #include "embody/core/solver_params.h"
 #include "embody/eval/bvh.h"
@@ -51,14 +50,7 @@ bool DemoBots::load_clip(const std::string& path, Clip& out, std::string& error)
 
 bool DemoBots::start(int count, const std::string& room, const std::string& mocap_dir,
                      std::string& error) {
-  std::vector<std::string> files;
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(mocap_dir, ec)) {
-    if (entry.path().extension() == ".bvh")
-      files.push_back(entry.path().string());
-  }
-  std::sort(files.begin(), files.end());
-  for (const auto& f : files) {
+  for (const auto& f : eval::list_bvh_files(mocap_dir)) {
     Clip clip;
     std::string why;
     if (load_clip(f, clip, why)) {

@@ -1,6 +1,8 @@
 #include "embody/eval/bvh.h"
 
+#include <algorithm>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -110,6 +112,16 @@ TEST(BvhReader, DropsLeadingFrames) {
   clip.drop_leading_frames(1);
   EXPECT_EQ(clip.frame_count, 1u);
   EXPECT_DOUBLE_EQ(clip.frame(0)[0], 1.0);
+}
+
+TEST(BvhFiles, ListsAFoldersClipsSortedAndNothingForAMissingFolder) {
+  const std::vector<std::string> files = list_bvh_files(EMBODY_MOCAP_DIR);
+  ASSERT_EQ(files.size(), 10u);  // data/mocap: the ten CMU clips (README.md is not one)
+  EXPECT_TRUE(std::is_sorted(files.begin(), files.end()));
+  for (const std::string& f : files) {
+    EXPECT_TRUE(f.ends_with(".bvh")) << f;
+  }
+  EXPECT_TRUE(list_bvh_files("/nonexistent/folder").empty());
 }
 
 }  // namespace

@@ -36,14 +36,7 @@ double MocapClip::duration_s() const {
 }
 
 std::vector<std::string> list_bvh_files(const std::string& dir) {
-  std::vector<std::string> out;
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
-    if (entry.path().extension() == ".bvh")
-      out.push_back(entry.path().string());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
+  return eval::list_bvh_files(dir);
 }
 
 std::vector<std::shared_ptr<const MocapClip>> load_clips(const std::vector<std::string>& paths,

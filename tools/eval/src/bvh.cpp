@@ -1,7 +1,9 @@
 #include "embody/eval/bvh.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -246,6 +248,18 @@ BvhClip read_bvh_file(const std::string& path) {
   std::ostringstream buffer;
   buffer << in.rdbuf();
   return parse_bvh(buffer.str(), path);
+}
+
+std::vector<std::string> list_bvh_files(const std::string& dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    if (entry.path().extension() == ".bvh") {
+      out.push_back(entry.path().string());
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 void forward_kinematics(const BvhClip& clip, std::size_t frame, Pose& out) {

@@ -54,6 +54,8 @@ struct BvhClip {
 BvhClip parse_bvh(std::string_view text, const std::string& source);
 // Reads and parses a file.
 BvhClip read_bvh_file(const std::string& path);
+// The *.bvh files directly in `dir`, sorted by name; none when the folder cannot be read.
+std::vector<std::string> list_bvh_files(const std::string& dir);
 
 // World transforms of every joint at one frame, in file units.
 struct Pose {
