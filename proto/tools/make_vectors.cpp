@@ -14,6 +14,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "embody/proto/proto.h"
@@ -41,6 +42,19 @@ struct Outcome {
   bool canonical = false;
 };
 
+// A text decoder's outcome: canonical when re-encoding the message gives the same text.
+template <typename Message, typename Decode>
+void decode_text_into(std::string_view text, Decode decode, Outcome& o) {
+  Message m;
+  const DecodeError e = decode(text, m);
+  o.error = std::string(to_string(e));
+  if (e == DecodeError::kNone) {
+    const std::string again = std::visit([](const auto& v) { return to_text(v); }, m);
+    o.decoded = json::parse(again);
+    o.canonical = again == text;
+  }
+}
+
 Outcome run_decoder(const std::string& decoder, const Bytes& bytes) {
   Outcome o;
   const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
@@ -63,23 +77,11 @@ Outcome run_decoder(const std::string& decoder, const Bytes& bytes) {
       o.canonical = encode_frame(f.header, f.avatars, again).ok() && again == bytes;
     }
   } else if (decoder == "client_text") {
-    ClientMessage m;
-    const DecodeError e = decode_client_text(text, m);
-    o.error = std::string(to_string(e));
-    if (e == DecodeError::kNone) {
-      const std::string again = std::visit([](const auto& v) { return to_text(v); }, m);
-      o.decoded = json::parse(again);
-      o.canonical = again == text;
-    }
+    decode_text_into<ClientMessage>(
+        text, [](std::string_view t, ClientMessage& m) { return decode_client_text(t, m); }, o);
   } else if (decoder == "server_text") {
-    ServerMessage m;
-    const DecodeError e = decode_server_text(text, m);
-    o.error = std::string(to_string(e));
-    if (e == DecodeError::kNone) {
-      const std::string again = std::visit([](const auto& v) { return to_text(v); }, m);
-      o.decoded = json::parse(again);
-      o.canonical = again == text;
-    }
+    decode_text_into<ServerMessage>(
+        text, [](std::string_view t, ServerMessage& m) { return decode_server_text(t, m); }, o);
   } else if (decoder == "token") {
     JoinToken t;
     const DecodeError e = parse_join_token(text, t);
