@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -59,6 +60,31 @@ bool run_loop(Client& client, std::chrono::milliseconds limit,
 bool wait_joined(Client& client, std::chrono::milliseconds limit) {
   return run_loop(client, limit,
                   [](const Event& e) { return std::holds_alternative<proto::WelcomeMessage>(e); });
+}
+
+// Until a frame carries this client's avatar with one of its poses applied (last_seq != 0).
+bool wait_own_pose_in_a_frame(Client& client, std::chrono::milliseconds limit) {
+  return run_loop(client, limit, [&](const Event& e) {
+    const auto* f = std::get_if<FrameReceived>(&e);
+    if (f == nullptr)
+      return false;
+    for (const auto& a : f->frame.avatars) {
+      if (a.avatar_id == client.avatar_id() && a.last_seq != 0)
+        return true;
+    }
+    return false;
+  });
+}
+
+// The first Disconnected event within `limit`, or nothing.
+std::optional<Disconnected> wait_disconnected(Client& client, std::chrono::milliseconds limit) {
+  std::optional<Disconnected> seen;
+  run_loop(client, limit, [&](const Event& e) {
+    if (const auto* d = std::get_if<Disconnected>(&e))
+      seen = *d;
+    return seen.has_value();
+  });
+  return seen;
 }
 
 TEST(ClientServer, JoinsAndGetsAWelcomeWithItsAvatar) {
@@ -177,14 +203,9 @@ TEST(ClientServer, ReconnectsWithBackoffAfterTheServerRestarts) {
   ASSERT_TRUE(wait_joined(client, 5s));
 
   server->stop();
-  bool will_retry = false;
-  ASSERT_TRUE(run_loop(client, 5s, [&](const Event& e) {
-    const auto* d = std::get_if<Disconnected>(&e);
-    if (d != nullptr)
-      will_retry = d->will_retry;
-    return d != nullptr;
-  }));
-  EXPECT_TRUE(will_retry);
+  const std::optional<Disconnected> lost = wait_disconnected(client, 5s);
+  ASSERT_TRUE(lost.has_value());
+  EXPECT_TRUE(lost->will_retry);
   std::this_thread::sleep_for(300ms);  // a few refused attempts while the server is down
   EXPECT_NE(client.state(), ClientState::kJoined);
 
@@ -194,16 +215,7 @@ TEST(ClientServer, ReconnectsWithBackoffAfterTheServerRestarts) {
   EXPECT_EQ(client.state(), ClientState::kJoined);
   EXPECT_GE(client.stats().joins, 2u);
   // Poses flow again and frames carry them.
-  EXPECT_TRUE(run_loop(client, 3s, [&](const Event& e) {
-    const auto* f = std::get_if<FrameReceived>(&e);
-    if (f == nullptr)
-      return false;
-    for (const auto& a : f->frame.avatars) {
-      if (a.avatar_id == client.avatar_id() && a.last_seq != 0)
-        return true;
-    }
-    return false;
-  }));
+  EXPECT_TRUE(wait_own_pose_in_a_frame(client, 3s));
 }
 
 TEST(ClientServer, GivesUpWhenReconnectIsOff) {
@@ -215,10 +227,9 @@ TEST(ClientServer, GivesUpWhenReconnectIsOff) {
   client.start();
   ASSERT_TRUE(wait_joined(client, 5s));
   server.stop();
-  ASSERT_TRUE(run_loop(client, 5s, [](const Event& e) {
-    const auto* d = std::get_if<Disconnected>(&e);
-    return d != nullptr && !d->will_retry;
-  }));
+  const std::optional<Disconnected> lost = wait_disconnected(client, 5s);
+  ASSERT_TRUE(lost.has_value());
+  EXPECT_FALSE(lost->will_retry);
   EXPECT_EQ(client.state(), ClientState::kFailed);
 }
 
@@ -288,16 +299,7 @@ TEST(ClientServer, JoinsOverWssWithATrustedCertificate) {
   Client client(o);
   client.start();
   ASSERT_TRUE(wait_joined(client, 5s));
-  EXPECT_TRUE(run_loop(client, 3s, [&](const Event& e) {
-    const auto* f = std::get_if<FrameReceived>(&e);
-    if (f == nullptr)
-      return false;
-    for (const auto& a : f->frame.avatars) {
-      if (a.avatar_id == client.avatar_id() && a.last_seq != 0)
-        return true;
-    }
-    return false;
-  }));
+  EXPECT_TRUE(wait_own_pose_in_a_frame(client, 3s));
 }
 
 TEST(ClientServer, RefusesAnUntrustedCertificate) {
@@ -311,15 +313,10 @@ TEST(ClientServer, RefusesAnUntrustedCertificate) {
   o.reconnect = false;  // the system trust store does not know our self-signed certificate
   Client client(o);
   client.start();
-  Disconnected seen;
-  ASSERT_TRUE(run_loop(client, 5s, [&](const Event& e) {
-    const auto* d = std::get_if<Disconnected>(&e);
-    if (d != nullptr)
-      seen = *d;
-    return d != nullptr;
-  }));
-  EXPECT_FALSE(seen.close.opened);
-  EXPECT_NE(seen.close.reason.find("tls handshake"), std::string::npos) << seen.close.reason;
+  const std::optional<Disconnected> seen = wait_disconnected(client, 5s);
+  ASSERT_TRUE(seen.has_value());
+  EXPECT_FALSE(seen->close.opened);
+  EXPECT_NE(seen->close.reason.find("tls handshake"), std::string::npos) << seen->close.reason;
   EXPECT_EQ(client.stats().joins, 0u);
 }
 
