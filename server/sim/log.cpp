@@ -111,40 +111,37 @@ Log::~Log() {
 }
 
 Log& Log::kv(std::string_view key, std::string_view value) {
-  if (!enabled_)
-    return *this;
-  line_.push_back(' ');
-  line_.append(key).push_back('=');
-  append_value(line_, value);
+  if (enabled_) {
+    start_field(key);
+    append_value(line_, value);
+  }
   return *this;
 }
 
 Log& Log::kv(std::string_view key, std::int64_t value) {
-  if (!enabled_)
-    return *this;
-  line_.push_back(' ');
-  line_.append(key).push_back('=');
-  line_.append(std::to_string(value));
-  return *this;
+  return raw(key, std::to_string(value));
 }
 
 Log& Log::kv(std::string_view key, std::uint64_t value) {
-  if (!enabled_)
-    return *this;
-  line_.push_back(' ');
-  line_.append(key).push_back('=');
-  line_.append(std::to_string(value));
-  return *this;
+  return raw(key, std::to_string(value));
 }
 
 Log& Log::kv(std::string_view key, double value) {
-  if (!enabled_)
-    return *this;
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6g", value);
+  return raw(key, buf);
+}
+
+void Log::start_field(std::string_view key) {
   line_.push_back(' ');
   line_.append(key).push_back('=');
-  line_.append(buf);
+}
+
+Log& Log::raw(std::string_view key, std::string_view text) {
+  if (enabled_) {
+    start_field(key);
+    line_.append(text);
+  }
   return *this;
 }
 

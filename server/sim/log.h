@@ -39,6 +39,8 @@ class Log {
   Log& kv(std::string_view key, bool value) { return kv(key, value ? "true" : "false"); }
 
  private:
+  void start_field(std::string_view key);                 // " key="
+  Log& raw(std::string_view key, std::string_view text);  // a number: never quoted
   bool enabled_;
   std::string line_;
 };

@@ -28,19 +28,21 @@ def _is_number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-def _num(o: dict, key: str) -> float:
+def _field(o: dict, key: str):
     if key not in o:
         raise DecodeError("missing_field")
-    v = o[key]
+    return o[key]
+
+
+def _num(o: dict, key: str) -> float:
+    v = _field(o, key)
     if not _is_number(v):
         raise DecodeError("wrong_field_type")
     return v
 
 
 def _uint(o: dict, key: str, maximum: int) -> int:
-    if key not in o:
-        raise DecodeError("missing_field")
-    v = o[key]
+    v = _field(o, key)
     if isinstance(v, bool) or not isinstance(v, int):
         raise DecodeError("wrong_field_type")  # 1.5 and 1.0 alike: integers carry no fraction
     if v < 0 or v > maximum:
@@ -49,9 +51,7 @@ def _uint(o: dict, key: str, maximum: int) -> int:
 
 
 def _str(o: dict, key: str) -> str:
-    if key not in o:
-        raise DecodeError("missing_field")
-    v = o[key]
+    v = _field(o, key)
     if not isinstance(v, str):
         raise DecodeError("wrong_field_type")
     return v
@@ -71,9 +71,7 @@ def _opt_number(o: dict, key: str, lo: float, hi: float) -> float | None:
 
 
 def _numbers(o: dict, key: str, n: int) -> list:
-    if key not in o:
-        raise DecodeError("missing_field")
-    v = o[key]
+    v = _field(o, key)
     if not isinstance(v, list):
         raise DecodeError("wrong_field_type")
     if len(v) != n:
