@@ -2,6 +2,7 @@
 #include "embody/eval/solve.h"
 
 #include <cmath>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -42,6 +43,12 @@ TEST(MeasureBody, StacksTheTinyCharactersBonesIntoItsUprightHeight) {
   EXPECT_NEAR(std::hypot(0.7 * p.ankle_height * s, 0.55 * p.foot_length * s),
               std::hypot(0.06, 0.12), 1e-5);
   EXPECT_TRUE(core::valid(p));
+}
+
+TEST(MeasureBody, RefusesACaptureWithoutTicks) {
+  Capture empty;
+  empty.name = "empty";
+  EXPECT_THROW(measure_body(empty, 0.936f), std::invalid_argument);
 }
 
 TEST(SolveCapture, TheMeasuredBodyHasTheSubjectsLegsTheCalibratedOneItsOwn) {

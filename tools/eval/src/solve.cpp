@@ -59,6 +59,9 @@ double median_of(std::vector<double> values) {
 }  // namespace
 
 MeasuredBody measure_body(const Capture& capture, float eye_height_ratio) {
+  if (capture.joints.empty() || capture.joints.size() != capture.tracking.size()) {
+    throw std::invalid_argument(capture.name + ": no ticks to measure a body from");
+  }
   // Bone lengths do not change over a clip (BVH offsets are fixed), but the compared joints are
   // resampled, so medians over the ticks stand in for them.
   const auto length = [&](CompareJoint a, CompareJoint b) {

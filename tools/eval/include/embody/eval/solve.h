@@ -33,6 +33,7 @@ struct MeasuredBody {
   double eye_height_m = 0.0;
   double stature_m = 0.0;
 };
+// Throws std::invalid_argument for a capture without ticks.
 MeasuredBody measure_body(const Capture& capture, float eye_height_ratio);
 
 // The preset of a mode.
