@@ -627,8 +627,9 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     // any dt. f = 0 is the paper's spring; f > 0 [embody] removes the lag behind a moving target.
     const float k = p.trunk_stiffness;
     const float c = p.trunk_damping;
-    const glm::vec3 target_velocity =
+    glm::vec3 target_velocity =
         (p.trunk_velocity_feedforward / dt_s) * (hips_target - prev_hips_target_ws_);
+    target_velocity.y *= p.trunk_feedforward_vertical_share;
     hips_velocity_ws_ =
         (hips_velocity_ws_ + (dt_s * k) * (hips_target - hips_ws_) + (dt_s * c) * target_velocity) /
         (1.f + dt_s * c + dt_s * dt_s * k);
@@ -648,11 +649,31 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   const float trunk_scale = glm::length(neck_ws - hips_ws_) / trunk_m;
   const glm::quat trunk_rot =
       rotation_from_axes(RestFrame::trunk, trunk_axis, body_rot * glm::vec3(1.f, 0.f, 0.f));
+  // [embody] With the trunk twist the pelvis turns part-way to the feet, but the shoulders keep
+  // the body's (the HMD's) heading: the spine twists between them. Otherwise every step that
+  // turns a foot would swing the shoulders and the elbows' pole with the pelvis.
+  const bool twisted = p.hips_yaw_feet_weight > 0.f;
+  glm::quat upper_rot = trunk_rot;
+  if (twisted) {
+    // The yaw a from the pelvis' heading to the body's (cos a = h.b, sin a = h.z b.x - h.x b.z),
+    // as a half-angle quaternion about the trunk's axis instead of +Y: a twist, by the half-angle
+    // identity (no trigonometry, no second frame from axes).
+    const glm::vec3& h = hips_heading_ws_;
+    const glm::vec3& b = body_heading_ws_;
+    const float cos_a = h.x * b.x + h.z * b.z;
+    const float sin_a = h.z * b.x - h.x * b.z;
+    const float half_cos = std::sqrt(std::max(0.f, 0.5f * (1.f + cos_a)));
+    const float half_sin = half_cos > 1e-4f ? 0.5f * sin_a / half_cos : 1.f;
+    upper_rot = glm::quat(half_cos, trunk_axis * half_sin) * trunk_rot;
+  }
+  // Twisted, the elbows' pole is set in the chest's frame: its forward and left on the ground.
+  const glm::vec3& chest_forward_ws = body_heading_ws_;
+  const glm::vec3 chest_left_ws{chest_forward_ws.z, 0.f, -chest_forward_ws.x};
   {
     glm::vec3 at = hips_ws_;
     for (Joint j : {Joint::spine, Joint::chest, Joint::upper_chest, Joint::neck}) {
       at += trunk_rot * (rest_offsets_ls_[J(j)] * trunk_scale);
-      w[J(j)] = {at, trunk_rot};
+      w[J(j)] = {at, j == Joint::upper_chest ? upper_rot : trunk_rot};
     }
     w[J(Joint::neck)] = {neck_ws, neck_rot};
     w[J(Joint::head)] = {head_ws, head_rot};
@@ -666,9 +687,9 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     const int shoulder = side == 0 ? J(Joint::left_shoulder) : J(Joint::right_shoulder);
     const bool tracked = (mask & (side == 0 ? kLeftValid : kRightValid)) != 0;
     const Pose& controller = side == 0 ? last_left_ : last_right_;
-    w[shoulder] = {upper_chest_ws + trunk_rot * rest_offsets_ls_[shoulder], trunk_rot};
+    w[shoulder] = {upper_chest_ws + upper_rot * rest_offsets_ls_[shoulder], upper_rot};
     const glm::vec3 upper_arm_ws =
-        w[shoulder].position + trunk_rot * rest_offsets_ls_[shoulder + 1];
+        w[shoulder].position + upper_rot * rest_offsets_ls_[shoulder + 1];
     glm::vec3 wrist_target;
     glm::quat hand_rot;
     if (tracked) {
@@ -676,19 +697,20 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
       hand_rot = controller.orientation_ws * hand_from_grip(which);
     } else {
       // Untracked: the arm hangs relaxed at the side.
-      wrist_target = upper_arm_ws + trunk_rot * glm::vec3(0.f, -0.97f * (upper_arm_m_ + forearm_m_),
+      wrist_target = upper_arm_ws + upper_rot * glm::vec3(0.f, -0.97f * (upper_arm_m_ + forearm_m_),
                                                           0.05f * stature_m_);
-      hand_rot = trunk_rot * glm::quat(0.70710678f, 0.f, 0.f, -0.70710678f * s);
+      hand_rot = upper_rot * glm::quat(0.70710678f, 0.f, 0.f, -0.70710678f * s);
     }
     const glm::vec3 rest_axis{s, 0.f, 0.f};
     const RestFrame arm_frame = side == 0 ? RestFrame::left_arm : RestFrame::right_arm;
-    const glm::vec3 pole = body_rot * glm::vec3(0.4f * s, -1.f, -0.6f);
+    const glm::vec3 pole = twisted ? chest_left_ws * (0.4f * s) - kUp - chest_forward_ws * 0.6f
+                                   : body_rot * glm::vec3(0.4f * s, -1.f, -0.6f);
     const TwoBoneIkResult ik = solve_two_bone_ik(upper_arm_ws, wrist_target, upper_arm_m_,
-                                                 forearm_m_, pole, trunk_rot * rest_axis);
+                                                 forearm_m_, pole, upper_rot * rest_axis);
     if (!ik.reached) {
       out.ik_unreachable_mask |= side == 0 ? kIkLeftArm : kIkRightArm;
     }
-    const glm::vec3 upper_dir = safe_normalize(ik.mid_ws - upper_arm_ws, trunk_rot * rest_axis);
+    const glm::vec3 upper_dir = safe_normalize(ik.mid_ws - upper_arm_ws, upper_rot * rest_axis);
     const glm::vec3 lower_dir = safe_normalize(ik.end_ws - ik.mid_ws, upper_dir);
     const glm::vec3 bend = (ik.mid_ws - upper_arm_ws) - (ik.end_ws - upper_arm_ws) * 0.5f;
     w[shoulder + 1] = {upper_arm_ws, rotation_from_axes(arm_frame, upper_dir, bend)};

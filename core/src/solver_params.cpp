@@ -110,6 +110,7 @@ constexpr SolverParamFloat kFloatFields[] = {
     EMBODY_FLOAT_FIELD(trunk_damping),
     EMBODY_FLOAT_FIELD(trunk_max_lag_m),
     EMBODY_FLOAT_FIELD(trunk_velocity_feedforward),
+    EMBODY_FLOAT_FIELD(trunk_feedforward_vertical_share),
     EMBODY_FLOAT_FIELD(hip_hinge_max_m),
     EMBODY_FLOAT_FIELD(crouch_hips_back_factor),
     EMBODY_FLOAT_FIELD(max_stance_width_m),

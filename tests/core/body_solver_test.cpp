@@ -1002,6 +1002,39 @@ TEST(Calibration, SettleOnFirstTickStandsTheFeetUnderAHunchedUsersPelvis) {
   EXPECT_LT(on_drift_m, 0.01f);  // settled: it starts where it stays
 }
 
+TEST(Trunk, TheShouldersKeepTheHeadsHeadingWhileThePelvisTwistsTowardsTheFeet) {
+  // Standing, the user turns the head 0.6 rad (34°) left in 0.3 s and holds it: the feet turn in
+  // place behind. The pelvis twists part-way (hips_yaw_feet_weight); the shoulders face where the
+  // HMD faces throughout, so a foot's step never swings them (nor the elbows' pole).
+  // Angle on the ground between a body's left-minus-right line and the user's left, which for
+  // an HMD turned `yaw` from facing -Z is (-cos yaw, 0, sin yaw).
+  const auto off_left = [](const glm::vec3& left_minus_right, float yaw) {
+    const glm::vec3 line = glm::normalize(glm::vec3(left_minus_right.x, 0.f, left_minus_right.z));
+    const float cos = glm::dot(line, glm::vec3(-std::cos(yaw), 0.f, std::sin(yaw)));
+    return std::acos(std::clamp(cos, -1.f, 1.f));
+  };
+  BodySolver solver = calibrated_solver(SolverParams::embody());
+  SolveOutput out;
+  ASSERT_NO_FATAL_FAILURE(stand(solver, out));
+  float worst_shoulders = 0.f, most_pelvis = 0.f;
+  for (int tick = 0; tick < 90; ++tick) {
+    const float yaw = 0.6f * std::min(1.f, float(tick) / 18.f);
+    ASSERT_EQ(solver.step(kDt, standing_input(0.f, 0.f, yaw), out), InputError::ok);
+    const auto& w = out.world;
+    worst_shoulders =
+        std::max(worst_shoulders, off_left(w[index_of(Joint::left_upper_arm)].position -
+                                               w[index_of(Joint::right_upper_arm)].position,
+                                           yaw));
+    most_pelvis = std::max(most_pelvis, off_left(w[index_of(Joint::left_upper_leg)].position -
+                                                     w[index_of(Joint::right_upper_leg)].position,
+                                                 yaw));
+  }
+  std::printf("turning 0.6 rad: shoulders at most %.3f rad off the HMD's heading, pelvis %.3f\n",
+              worst_shoulders, most_pelvis);
+  EXPECT_LT(worst_shoulders, 0.02f);
+  EXPECT_GT(most_pelvis, 0.1f);  // the twist is there: the pelvis lags towards the feet
+}
+
 TEST(Trunk, SpringDamperSettlesWithoutOvershootAtEveryDt) {
   glm::vec3 settled[2];
   int k = 0;

@@ -84,6 +84,9 @@ struct SolverParams {
   // x' - share * target' instead of x', so a pelvis following a head that walks at constant
   // speed no longer trails it by 2 v / ω (6 cm at 1.2 m/s with the seed's spring). 0 = off.
   float trunk_velocity_feedforward = 0.f;
+  // [embody] ... on the vertical this share of it (1: all of it; 0: the spring smooths the
+  // pelvis' ups and downs, a hop's or a nod's, while it still keeps up with a walking head).
+  float trunk_feedforward_vertical_share = 1.f;
   // The hips never lag their target by more than this, metres (keeps the trunk length sane).
   float trunk_max_lag_m = 0.15f;
 
