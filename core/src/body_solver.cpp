@@ -39,11 +39,6 @@ glm::quat heading_rotation(const glm::vec3& heading) {
   return {w * inv, 0.f, y * inv, 0.f};
 }
 
-// Yaw angle (rad, about +Y, 0 faces +Z) of a heading, for outputs.
-float heading_yaw(const glm::vec3& heading) {
-  return std::atan2(heading.x, heading.z);
-}
-
 // Normalised lerp between two headings; a half turn (which has no midpoint) turns via the left.
 glm::vec3 mix_headings(const glm::vec3& a, const glm::vec3& b, float t) {
   glm::vec3 m = a * (1.f - t) + b * t;
@@ -703,8 +698,29 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     }
     const glm::vec3 rest_axis{s, 0.f, 0.f};
     const RestFrame arm_frame = side == 0 ? RestFrame::left_arm : RestFrame::right_arm;
-    const glm::vec3 pole = twisted ? chest_left_ws * (0.4f * s) - kUp - chest_forward_ws * 0.6f
-                                   : body_rot * glm::vec3(0.4f * s, -1.f, -0.6f);
+    glm::vec3 pole = twisted ? chest_left_ws * (0.4f * s) - kUp - chest_forward_ws * 0.6f
+                             : body_rot * glm::vec3(0.4f * s, -1.f, -0.6f);
+    if (tracked && p.elbow_from_controller > 0.f) {
+      // [embody] The grip's +Z runs back along the forearm: the elbow is about a forearm behind
+      // the wrist, which says which way the arm bends better than any fixed pole (a fixed pole
+      // nearly along a hanging arm flips the elbow from one tick to the next).
+      const glm::quat& q = controller.orientation_ws;  // its +Z axis: R's third column
+      const glm::vec3 grip_z{2.f * (q.x * q.z + q.w * q.y), 2.f * (q.y * q.z - q.w * q.x),
+                             1.f - 2.f * (q.x * q.x + q.y * q.y)};
+      const glm::vec3 elbow_guess = wrist_target + grip_z * forearm_m_;
+      // Not normalised: only the part of a pole across the shoulder-wrist line counts, and the
+      // guess's part is the guessed elbow's distance from that line, so an arm the guess says is
+      // straight leaves the bend to the fixed pole instead of to noise.
+      // (The fixed pole is (0.4, -1, -0.6) in the chest's or the pelvis' frame: 1.2329 long.)
+      pole = pole * (0.811107f * (1.f - p.elbow_from_controller) * upper_arm_m_) +
+             (elbow_guess - upper_arm_ws) * p.elbow_from_controller;
+      // Low-passed: a wrist's twist moves the guess faster than an elbow moves.
+      glm::vec3& smoothed = elbow_pole_ws_[side];
+      smoothed = first_step_ || glm::dot(smoothed, smoothed) < 1e-8f
+                     ? pole
+                     : smoothed + (pole - smoothed) * (dt_s / (p.elbow_pole_tau_s + dt_s));
+      pole = smoothed;
+    }
     const TwoBoneIkResult ik = solve_two_bone_ik(upper_arm_ws, wrist_target, upper_arm_m_,
                                                  forearm_m_, pole, upper_rot * rest_axis);
     if (!ik.reached) {
@@ -796,7 +812,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     fo.progress = foot.state == FootState::planted ? 0.f : foot.t;
     fo.position_ws = foot.position_ws;
     fo.target_ws = foot.state == FootState::planted ? foot.position_ws : foot.target_ws;
-    fo.yaw_rad = heading_yaw(foot.heading_ws);
+    fo.heading_ws = foot.heading_ws;
   }
   out.local[0] = w[0];
   for (int i = 1; i < kJointCount; ++i) {

@@ -18,6 +18,9 @@ SolverParams SolverParams::embody() {
   p.hmd_speed_filter_tau_s = 0.1446f;   // §3.3: low-pass instead of raw frame differences
   p.hmd_speed_horizontal = true;        // nodding is not walking
   p.trunk_velocity_feedforward = 1.0f;  // the pelvis keeps up with a walking head
+  p.trunk_feedforward_vertical_share = 0.f;  // ... but the spring smooths its bounces
+  p.elbow_from_controller = 0.8f;            // elbows bend where the grips put the forearms
+  p.elbow_pole_tau_s = 0.1f;
   p.crouch_pelvis_share = 0.7748f;
   p.crouch_dead_zone_m = 0.0608f;
   p.crouch_pelvis_max_drop_share = 0.5742f;  // knees fold so far; reaching down is a hinge
@@ -124,6 +127,8 @@ constexpr SolverParamFloat kFloatFields[] = {
     EMBODY_FLOAT_FIELD(crouch_dead_zone_m),
     EMBODY_FLOAT_FIELD(crouch_pelvis_max_drop_share),
     EMBODY_FLOAT_FIELD(crouch_max_lean_share),
+    EMBODY_FLOAT_FIELD(elbow_from_controller),
+    EMBODY_FLOAT_FIELD(elbow_pole_tau_s),
     EMBODY_FLOAT_FIELD(hunch_from_hands_gain),
     EMBODY_FLOAT_FIELD(hunch_filter_tau_s),
     EMBODY_FLOAT_FIELD(leg_reach_drop_max_m),
@@ -204,7 +209,8 @@ ParamsError validate(const SolverParams& p) {
   }
   if (p.gait_swing_share <= 0.f || p.gait_swing_share > 1.f || p.gait_stance_lead_share > 2.f ||
       p.leg_slack_ratio > 0.1f || p.trunk_velocity_feedforward > 1.f ||
-      p.crouch_max_lean_share >= 1.f) {
+      p.crouch_max_lean_share >= 1.f || p.elbow_from_controller > 1.f ||
+      p.trunk_feedforward_vertical_share > 1.f) {
     return ParamsError::out_of_range;
   }
   return ParamsError::ok;

@@ -235,8 +235,7 @@ float foot_misalignment_after_turning(const SolverParams& params) {
   const glm::vec3 hips_forward = out.world[0].rotation * glm::vec3(0.f, 0.f, 1.f);
   float worst = 0.f;
   for (const FootOutput& foot : out.feet) {
-    const glm::vec3 foot_forward{std::sin(foot.yaw_rad), 0.f, std::cos(foot.yaw_rad)};
-    worst = std::max(worst, std::fabs(signed_angle_about_up(foot_forward, hips_forward)));
+    worst = std::max(worst, std::fabs(signed_angle_about_up(foot.heading_ws, hips_forward)));
   }
   return worst;
 }
@@ -578,9 +577,10 @@ TEST(EmbodyGait, TurningInPlaceBringsTheFeetRound) {
   }
   const glm::vec3 heading{-1.f, 0.f, 0.f};  // facing -Z turned 90 degrees left
   for (const FootOutput& foot : out.feet) {
-    // Foot yaw: avatar convention (0 faces +Z); the body faces the user's heading.
-    const glm::vec3 toes{std::sin(foot.yaw_rad), 0.f, std::cos(foot.yaw_rad)};
-    EXPECT_LE(std::fabs(signed_angle_about_up(toes, heading)), params.turn_in_place_rad + 1e-3f);
+    // The toes point along the user's heading (the body faces it).
+    EXPECT_NEAR(glm::length(foot.heading_ws), 1.f, 1e-5f);
+    EXPECT_LE(std::fabs(signed_angle_about_up(foot.heading_ws, heading)),
+              params.turn_in_place_rad + 1e-3f);
   }
 }
 
@@ -761,6 +761,40 @@ TEST(Ik, ArmsReachTrackedControllersAndReportUnreachableOnes) {
   ASSERT_EQ(solver.step(kDt, in, out), InputError::ok);
   EXPECT_EQ(out.ik_unreachable_mask & kIkRightArm, kIkRightArm);
   EXPECT_EQ(out.ik_unreachable_mask & kIkLeftArm, 0);
+}
+
+TEST(Ik, TheElbowBendsWhereTheControllersOrientationPutsTheForearm) {
+  // The left hand reaches forward at chest height, the controller held so that its +Z (back
+  // along the forearm) points back and up: the elbow is raised, a chicken wing. The fixed pole
+  // (down, back, out) puts the elbow below the shoulder-wrist line; the controller's orientation
+  // puts it above.
+  const auto elbow_height_over_line = [](float from_controller) {
+    SolverParams params = SolverParams::embody();
+    params.elbow_from_controller = from_controller;
+    BodySolver solver = calibrated_solver(params);
+    SolveOutput out;
+    TrackingInput in = standing_input();
+    in.left_controller.position_ws = in.hmd.position_ws + glm::vec3(-0.15f, -0.35f, -0.35f);
+    // +Z towards the back and up: 60° up from the backwards horizontal, about the avatar's left.
+    in.left_controller.orientation_ws = glm::angleAxis(-1.0472f, glm::vec3(1.f, 0.f, 0.f));
+    for (int tick = 0; tick < 30; ++tick) {
+      EXPECT_EQ(solver.step(kDt, in, out), InputError::ok);
+    }
+    const glm::vec3 shoulder = out.world[index_of(Joint::left_upper_arm)].position;
+    const glm::vec3 elbow = out.world[index_of(Joint::left_lower_arm)].position;
+    const glm::vec3 wrist = out.world[index_of(Joint::left_hand)].position;
+    const float t =
+        glm::dot(elbow - shoulder, wrist - shoulder) / glm::dot(wrist - shoulder, wrist - shoulder);
+    return (elbow - (shoulder + t * (wrist - shoulder))).y;
+  };
+  const float fixed = elbow_height_over_line(0.f);
+  const float guided = elbow_height_over_line(0.8f);
+  std::printf(
+      "elbow above the shoulder-wrist line: %.3f m with the fixed pole, %.3f m guided by "
+      "the controller\n",
+      fixed, guided);
+  EXPECT_LT(fixed, -0.02f);
+  EXPECT_GT(guided, 0.02f);
 }
 
 TEST(Ik, LegsReachPlantedFeetWhenStanding) {
@@ -1085,6 +1119,48 @@ TEST(Trunk, VelocityFeedForwardRemovesThePelvisLagBehindAWalkingHead) {
   EXPECT_NEAR(pelvis_lag_walking_m(0.f), 0.06f, 0.01f);
   EXPECT_NEAR(pelvis_lag_walking_m(1.f), 0.f, 0.005f);
   EXPECT_NEAR(pelvis_lag_walking_m(0.5f), 0.03f, 0.007f);
+}
+
+TEST(Trunk, TheFeedForwardKeepsUpWithAWalkNotWithEveryBounce) {
+  // Walking at 1.2 m/s with the head bouncing 2 cm at 4 Hz (a hop's rhythm): with the whole
+  // feed-forward the pelvis bounces with the head; with none on the vertical the spring smooths
+  // the bounce, and the walk is still followed without lag.
+  const auto run = [](float vertical_share, float& bounce_m, float& lag_m) {
+    SolverParams params = SolverParams::seed();
+    params.trunk_velocity_feedforward = 1.f;
+    params.trunk_feedforward_vertical_share = vertical_share;
+    BodySolver solver = calibrated_solver(params);
+    SolveOutput out;
+    float low = 1e9f, high = -1e9f, reference = 0.f;
+    for (int tick = 0; tick < 240; ++tick) {
+      const float t = kDt * float(tick);
+      const float z = t < 1.f ? 0.f : -1.2f * (t - 1.f);
+      const float bob = t < 1.f ? 0.f : 0.02f * std::sin(2.f * 3.14159265f * 4.f * t);
+      EXPECT_EQ(solver.step(kDt, standing_input(0.f, z, 0.f, test::kEyeHeightM + bob), out),
+                InputError::ok);
+      const float neck_ahead =
+          out.world[0].position.z - out.world[index_of(Joint::neck)].position.z;
+      if (tick == 59) {
+        reference = neck_ahead;
+      }
+      if (tick >= 180) {
+        low = std::min(low, out.world[0].position.y);
+        high = std::max(high, out.world[0].position.y);
+      }
+      lag_m = neck_ahead - reference;
+    }
+    bounce_m = high - low;
+  };
+  float bounce_all = 0.f, lag_all = 0.f, bounce_none = 0.f, lag_none = 0.f;
+  run(1.f, bounce_all, lag_all);
+  run(0.f, bounce_none, lag_none);
+  std::printf(
+      "pelvis bounce %.3f m with the vertical feed-forward, %.3f m without; walking lag "
+      "%.3f / %.3f m\n",
+      bounce_all, bounce_none, lag_all, lag_none);
+  EXPECT_GT(bounce_all, 0.035f);              // the head's 4 cm, passed through
+  EXPECT_LT(bounce_none, 0.7f * bounce_all);  // smoothed
+  EXPECT_LT(std::fabs(lag_none), 0.005f);     // and the walk still followed
 }
 
 TEST(Trunk, ATeleportedHeadDoesNotFlingThePelvisPastIt) {

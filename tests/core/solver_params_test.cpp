@@ -60,6 +60,15 @@ TEST(SolverParams, RejectsSharesAndSlackOutsideTheirRange) {
   p = SolverParams::embody();
   p.trunk_velocity_feedforward = 1.5f;  // more than the target's own velocity: it would overshoot
   EXPECT_EQ(validate(p), ParamsError::out_of_range);
+  // Shares of one: a trunk bent past flat, a pole beyond the controller's guess, a vertical
+  // feed-forward beyond the target's own.
+  for (float SolverParams::*share :
+       {&SolverParams::crouch_max_lean_share, &SolverParams::elbow_from_controller,
+        &SolverParams::trunk_feedforward_vertical_share}) {
+    p = SolverParams::embody();
+    p.*share = 1.5f;
+    EXPECT_EQ(validate(p), ParamsError::out_of_range);
+  }
   EXPECT_EQ(to_string(ParamsError::out_of_range), "out_of_range");
 }
 

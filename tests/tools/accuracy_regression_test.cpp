@@ -55,19 +55,19 @@ INSTANTIATE_TEST_SUITE_P(
     Mocap, AccuracyRegression,
     ::testing::Values(
         Bound{"cc_006_01_walk", SolverMode::kSeed, 13.09, 18.99, 117.97, 3818.1},
-        Bound{"cc_006_01_walk", SolverMode::kEmbody, 7.51, 10.67, 21.41, 1083.3},
+        Bound{"cc_006_01_walk", SolverMode::kEmbody, 7.17, 10.47, 20.89, 1013.3},
         Bound{"cc_006_10_turn_in_place_left_excerpt", SolverMode::kSeed, 14.67, 19.82, 7.61,
               1135.7},
-        Bound{"cc_006_10_turn_in_place_left_excerpt", SolverMode::kEmbody, 11.33, 17.09, 37.03,
-              864.7},
+        Bound{"cc_006_10_turn_in_place_left_excerpt", SolverMode::kEmbody, 10.99, 17.07, 36.98,
+              801.8},
         Bound{"cc_002_06_bend_scoop_pickup_excerpt", SolverMode::kSeed, 28.53, 42.14, 17.19,
               2052.5},
-        Bound{"cc_002_06_bend_scoop_pickup_excerpt", SolverMode::kEmbody, 15.00, 19.70, 2.79,
-              937.2},
+        Bound{"cc_002_06_bend_scoop_pickup_excerpt", SolverMode::kEmbody, 13.32, 19.57, 2.50,
+              858.1},
         Bound{"cmu131_01_start_walk_stop_m", SolverMode::kSeed, 14.45, 22.85, 36.36, 1281.4},
-        Bound{"cmu131_01_start_walk_stop_m", SolverMode::kEmbody, 13.05, 22.02, 28.97, 234.4},
+        Bound{"cmu131_01_start_walk_stop_m", SolverMode::kEmbody, 13.00, 22.00, 28.85, 225.1},
         // The hand-swing gait phase's clearest case (lower body 20.0 cm before it).
-        Bound{"cc_007_06_walk", SolverMode::kEmbody, 9.44, 15.28, 61.35, 1181.5}),
+        Bound{"cc_007_06_walk", SolverMode::kEmbody, 9.29, 15.25, 61.54, 1098.6}),
     name_of);
 
 }  // namespace

@@ -57,7 +57,10 @@ struct FootOutput {
   float progress = 0.f;        // stepping: Bézier t in [0, 1]; resetting: elapsed / duration
   glm::vec3 position_ws{0.f};  // ground point under the ankle (y = ground when planted)
   glm::vec3 target_ws{0.f};    // where the foot is going (= position_ws when planted)
-  float yaw_rad = 0.f;         // heading of the foot about +Y (avatar convention: 0 faces +Z)
+  // Where the toes point on the ground: a unit horizontal vector (the rest foot's toes point +Z;
+  // the foot's yaw about +Y is atan2(heading_ws.x, heading_ws.z), left to the caller: the tick
+  // spends no trigonometry on an output most callers never read).
+  glm::vec3 heading_ws{0.f, 0.f, 1.f};
 };
 
 // Bits of SolveOutput::ik_unreachable_mask: that limb's target was out of reach this tick.
@@ -224,9 +227,10 @@ class BodySolver {
   glm::vec3 turn_heading_ws_{0.f, 0.f, -1.f};
   // [embody] Low-passed horizontal HMD velocity (m/s), for the hinge fade and the gait.
   glm::vec3 hmd_velocity_ws_{0.f};
-  float hunch_m_ = 0.f;              // [embody] low-passed pelvis set-back from the hands
-  float stance_half_width_m_ = 0.f;  // a foot's neutral spot beside the pelvis
-  std::uint8_t last_stepped_ = 1;    // the foot that stepped last (gait alternation)
+  float hunch_m_ = 0.f;                       // [embody] low-passed pelvis set-back from the hands
+  std::array<glm::vec3, 2> elbow_pole_ws_{};  // [embody] low-passed elbow poles (unit), by side
+  float stance_half_width_m_ = 0.f;           // a foot's neutral spot beside the pelvis
+  std::uint8_t last_stepped_ = 1;             // the foot that stepped last (gait alternation)
   // [embody] head bob tracking (gait phase).
   float bob_prev_y_ = 0.f;
   float bob_velocity_ = 0.f;      // low-passed vertical HMD velocity, m/s

@@ -86,6 +86,7 @@ struct SolverParams {
   float trunk_velocity_feedforward = 0.f;
   // [embody] ... on the vertical this share of it (1: all of it; 0: the spring smooths the
   // pelvis' ups and downs, a hop's or a nod's, while it still keeps up with a walking head).
+  // In [0, 1].
   float trunk_feedforward_vertical_share = 1.f;
   // The hips never lag their target by more than this, metres (keeps the trunk length sane).
   float trunk_max_lag_m = 0.15f;
@@ -248,6 +249,11 @@ struct SolverParams {
   // calibration stands them under the head, so a user leaning at calibration starts with the
   // feet off to one side and keeps them there until a step).
   bool settle_on_first_tick = false;
+  // [embody] The elbows bend towards where the controllers' orientation puts them (a forearm back
+  // from the wrist along the grip's +Z) by this share, the fixed pole (down, back, out) by the
+  // rest. 0 = the fixed pole only. In [0, 1].
+  float elbow_from_controller = 0.f;
+  float elbow_pole_tau_s = 0.f;  // low-pass of that pole, seconds (0: none)
 
   // The paper's values (FIELD.md §1 readings).
   static SolverParams seed() { return SolverParams{}; }
@@ -264,7 +270,8 @@ enum class ParamsError : std::uint8_t {
   bad_check_distance,  // check distances <= 0
   bad_calibration_mode,
   out_of_range,  // a share or ratio outside its documented range (gait shares, leg slack,
-                 // trunk velocity feed-forward)
+                 // trunk velocity feed-forward and its vertical share, lean share, elbow
+                 // guidance)
 };
 std::string_view to_string(ParamsError error);
 ParamsError validate(const SolverParams& params);
