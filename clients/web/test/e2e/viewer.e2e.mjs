@@ -101,11 +101,14 @@ try {
 
   const bodies = await viewer.evaluate(() => window.__embody.bodies());
   // Mocap bots may crouch or sit for a moment, so "standing" means: feet on the floor, both feet
-  // below the hips and the head above them; and most bodies are upright (hips above 0.6 m).
+  // below the hips and the head above them; and most bodies are upright (hips above 0.6 m). A bot
+  // picking something up from the floor bends its trunk nearly flat (docs/solver.md item 21:
+  // hips 0.54 m, head 0.84 m in the failing run that found it), so the head need only be 5 cm
+  // above the hips (on every bundled clip it stays at least 0.15 m above them, embody-eval --dump).
   const y = (b, j) => b.joints[j][1];
   const grounded = bodies.filter((b) => {
     const footY = Math.min(y(b, 16), y(b, 20), y(b, 17), y(b, 21));
-    return footY > -0.1 && footY < 0.25 && y(b, 16) < y(b, 0) - 0.1 && y(b, 20) < y(b, 0) - 0.1 && y(b, 5) > y(b, 0) + 0.3;
+    return footY > -0.1 && footY < 0.25 && y(b, 16) < y(b, 0) - 0.1 && y(b, 20) < y(b, 0) - 0.1 && y(b, 5) > y(b, 0) + 0.05;
   });
   const upright = bodies.filter((b) => y(b, 0) > 0.6 && y(b, 16) < y(b, 0) - 0.5 && y(b, 20) < y(b, 0) - 0.5);
   const describe = bodies.map((b) => `${b.name}: hips ${y(b, 0).toFixed(2)} head ${y(b, 5).toFixed(2)} feet ${y(b, 16).toFixed(2)}/${y(b, 20).toFixed(2)}`).join('; ');
