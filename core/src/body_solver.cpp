@@ -21,12 +21,10 @@ int J(Joint joint) {
   return index_of(joint);
 }
 
-// The rotation about +Y taking +Z to the unit horizontal vector `heading` (no trigonometry): the
-// half-angle quaternion is normalize(1 + cos, sin) or, accurately near a half turn,
-// normalize(sin, 1 - cos), which is the same rotation.
-glm::quat heading_rotation(const glm::vec3& heading) {
-  const float c = heading.z;  // cos(yaw)
-  const float s = heading.x;  // sin(yaw)
+// The rotation by the angle a about +Y, from cos a and sin a (no trigonometry): the half-angle
+// quaternion is normalize(1 + cos, sin) or, accurately near a half turn, normalize(sin, 1 - cos),
+// which is the same rotation.
+glm::quat yaw_rotation(float c, float s) {
   float w, y;
   if (c >= 0.f) {
     w = 1.f + c;
@@ -37,6 +35,11 @@ glm::quat heading_rotation(const glm::vec3& heading) {
   }
   const float inv = 1.f / std::sqrt(w * w + y * y);
   return {w * inv, 0.f, y * inv, 0.f};
+}
+
+// The rotation about +Y taking +Z to the unit horizontal vector `heading`.
+glm::quat heading_rotation(const glm::vec3& heading) {
+  return yaw_rotation(heading.z, heading.x);
 }
 
 // Normalised lerp between two headings; a half turn (which has no midpoint) turns via the left.
@@ -651,15 +654,12 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   glm::quat upper_rot = trunk_rot;
   if (twisted) {
     // The yaw a from the pelvis' heading to the body's (cos a = h.b, sin a = h.z b.x - h.x b.z),
-    // as a half-angle quaternion about the trunk's axis instead of +Y: a twist, by the half-angle
-    // identity (no trigonometry, no second frame from axes).
+    // its half-angle quaternion turned from +Y onto the trunk's axis: a twist, with no second
+    // frame from axes.
     const glm::vec3& h = hips_heading_ws_;
     const glm::vec3& b = body_heading_ws_;
-    const float cos_a = h.x * b.x + h.z * b.z;
-    const float sin_a = h.z * b.x - h.x * b.z;
-    const float half_cos = std::sqrt(std::max(0.f, 0.5f * (1.f + cos_a)));
-    const float half_sin = half_cos > 1e-4f ? 0.5f * sin_a / half_cos : 1.f;
-    upper_rot = glm::quat(half_cos, trunk_axis * half_sin) * trunk_rot;
+    const glm::quat yaw = yaw_rotation(h.x * b.x + h.z * b.z, h.z * b.x - h.x * b.z);
+    upper_rot = glm::quat(yaw.w, trunk_axis * yaw.y) * trunk_rot;
   }
   // Twisted, the elbows' pole is set in the chest's frame: its forward and left on the ground.
   const glm::vec3& chest_forward_ws = body_heading_ws_;
