@@ -116,17 +116,6 @@ RoleMap map_roles(const BvhClip& clip, NamingScheme scheme, const std::string& n
   return map;
 }
 
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) {
-    return 0.0;
-  }
-  std::sort(values.begin(), values.end());
-  const double index = std::clamp(p, 0.0, 1.0) * static_cast<double>(values.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(index));
-  const std::size_t hi = std::min(lo + 1, values.size() - 1);
-  return values[lo] + (values[hi] - values[lo]) * (index - static_cast<double>(lo));
-}
-
 glm::dvec3 horizontal(glm::dvec3 v) {
   return {v.x, 0.0, v.z};
 }
@@ -191,6 +180,17 @@ bool has_leading_tpose(const BvhClip& clip, NamingScheme scheme) {
                      glm::length(at(map.left_knee) - at(map.left_ankle));
   const double first = shape_change(poses[0], poses[1]);
   return first > 4.0 * later && first > 0.02 * leg;
+}
+
+double percentile(std::vector<double> values, double p) {
+  if (values.empty()) {
+    return 0.0;
+  }
+  std::sort(values.begin(), values.end());
+  const double index = std::clamp(p, 0.0, 1.0) * static_cast<double>(values.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(index));
+  const std::size_t hi = std::min(lo + 1, values.size() - 1);
+  return values[lo] + (values[hi] - values[lo]) * (index - static_cast<double>(lo));
 }
 
 DevicePose controller_from_wrist(const DevicePose& wrist, double grip_to_wrist_m) {

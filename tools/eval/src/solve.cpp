@@ -47,15 +47,6 @@ core::TrackingInput input_at(const TrackedTick& tick, float grip_to_wrist_m) {
   return input;
 }
 
-double median_of(std::vector<double> values) {
-  if (values.empty()) {
-    return 0.0;
-  }
-  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-  std::nth_element(values.begin(), mid, values.end());
-  return *mid;
-}
-
 }  // namespace
 
 MeasuredBody measure_body(const Capture& capture, float eye_height_ratio) {
@@ -70,7 +61,7 @@ MeasuredBody measure_body(const Capture& capture, float eye_height_ratio) {
     for (const JointPositions& p : capture.joints) {
       v.push_back(glm::length(p[a] - p[b]));
     }
-    return median_of(std::move(v));
+    return percentile(std::move(v), 0.5);
   };
   const auto mean2 = [&](CompareJoint l1, CompareJoint l2, CompareJoint r1, CompareJoint r2) {
     return 0.5 * (length(l1, l2) + length(r1, r2));
@@ -88,8 +79,7 @@ MeasuredBody measure_body(const Capture& capture, float eye_height_ratio) {
   for (const JointPositions& p : capture.joints) {
     trunk_lengths.push_back(glm::length(p[kNeck] - p[kPelvis]));
   }
-  std::sort(trunk_lengths.begin(), trunk_lengths.end());
-  const double trunk = trunk_lengths[trunk_lengths.size() * 19 / 20];
+  const double trunk = percentile(std::move(trunk_lengths), 0.95);
   const double neck_to_head = length(kNeck, kHead);
   // Along the trunk (pelvis -> neck): how far the shoulder joints sit below the neck, from the
   // quarter of the ticks with the most upright trunk (bent over a ball, the shoulders roll forward
@@ -117,13 +107,12 @@ MeasuredBody measure_body(const Capture& capture, float eye_height_ratio) {
   for (std::size_t i = 0; i < std::max<std::size_t>(1, upright_and_drop.size() / 4); ++i) {
     shoulder_drop.push_back(upright_and_drop[i].second);
   }
-  std::sort(ankle_heights.begin(), ankle_heights.end());
-  const double ankle = ankle_heights[ankle_heights.size() / 20];
+  const double ankle = percentile(std::move(ankle_heights), 0.05);
   const double knee_height = ankle + shank;
   const double hip_height = knee_height + thigh;
   const double neck_height = hip_height + trunk;
   const double head_height = neck_height + neck_to_head;
-  const double eye_height = head_height + median_of(eye_up);
+  const double eye_height = head_height + percentile(eye_up, 0.5);
   const double stature = eye_height / eye_height_ratio;
 
   MeasuredBody body;
@@ -134,7 +123,7 @@ MeasuredBody measure_body(const Capture& capture, float eye_height_ratio) {
   q.chin_height = static_cast<float>(head_height / stature);
   q.neck_height = static_cast<float>(neck_height / stature);
   q.shoulder_height =
-      static_cast<float>((neck_height - std::max(median_of(shoulder_drop), 0.0)) / stature);
+      static_cast<float>((neck_height - std::max(percentile(shoulder_drop, 0.5), 0.0)) / stature);
   q.hip_height = static_cast<float>(hip_height / stature);
   q.knee_height = static_cast<float>(knee_height / stature);
   q.ankle_height = static_cast<float>(ankle / stature);
@@ -146,7 +135,7 @@ MeasuredBody measure_body(const Capture& capture, float eye_height_ratio) {
   const double drop = 0.7 * ankle;
   q.foot_length =
       static_cast<float>(std::sqrt(std::max(foot * foot - drop * drop, 0.0)) / 0.55 / stature);
-  q.eye_forward = static_cast<float>(median_of(eye_forward) / stature);
+  q.eye_forward = static_cast<float>(percentile(eye_forward, 0.5) / stature);
   return body;
 }
 

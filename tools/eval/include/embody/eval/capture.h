@@ -60,6 +60,9 @@ struct DevicePose {
   glm::dquat rotation{1.0, 0.0, 0.0, 0.0};
 };
 
+// The p-quantile (0..1) of `values`, interpolating between neighbours; 0 for none.
+double percentile(std::vector<double> values, double p);
+
 // Where a controller's grip is for a wrist pose: `grip_to_wrist_m` behind the wrist along the
 // controller's -Z, since a solver puts the wrist that far along +Z from the grip
 // (SolverParams::grip_to_wrist_m, 0.07 m by default).
