@@ -31,6 +31,8 @@ def main():
         assert out.startswith("cc_006_01_walk ("), out
         for section in ("error cm (across, up, forward): pelvis ", "captured knee flexion median",
                         "solved   knee flexion median", "hands vs captured feet r = ",
+                        "after 1 s best r ", "jitter solved / captured: pelvis ",
+                        "captured pelvis lowest ", "solved   pelvis lowest ",
                         "captured knee jerk p99", "solved   knee jerk p99"):
             assert section in out, (section, out)
         best = re.search(r"best -r (\d\.\d\d) with the feet (-?\d+) ms behind", out)
@@ -38,6 +40,12 @@ def main():
         # The captured legs are longer than the solver's (thigh + shank, cm).
         lengths = [float(x) for x in re.findall(r"thigh \+ shank (\d+\.\d) cm", out)]
         assert len(lengths) == 2 and lengths[0] > lengths[1], out
+        # Walking, the pelvis stays high and the head well above it, on both bodies.
+        heights = re.findall(r"pelvis lowest (\d\.\d\d) m, head above the pelvis at least "
+                             r"(\d\.\d\d) m", out)
+        assert len(heights) == 2, out  # captured and solved
+        for low, above in heights:
+            assert float(low) > 0.8 and float(above) > 0.5, out
         # The what-ifs: the captured feet and the captured pelvis each bring the solved body
         # closer, both together closest.
         what_if = re.search(r"lower body cm: solved (\d+\.\d); with the captured feet (\d+\.\d); "

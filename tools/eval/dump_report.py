@@ -13,6 +13,10 @@ For each clip it prints:
     minus right, along the HMD heading) with the captured ankles' (and with the solved ankles'),
     and the lag (ms) at which the hands' separation best predicts the captured feet's (positive:
     the feet follow the hands);
+  - the phase of the solved feet against the captured: the shift, after the first second, at
+    which their fore-aft separations correlate best;
+  - the jitter (AGRoL's, m/s^3) of the pelvis, knees, shoulders and elbows, solved over captured;
+  - how low the pelvis goes and how little the head stays above it, captured and solved;
   - the 99th percentile of the knees' jerk (m/s^3, the third finite difference x fps^3), captured
     and solved;
   - what-ifs for the lower body's MPJPE (cm): as solved; with the captured feet (ankles and toes
@@ -32,6 +36,8 @@ from collections import OrderedDict
 
 LOWER = ["pelvis", "leftHip", "rightHip", "leftKnee", "rightKnee", "leftAnkle", "rightAnkle",
          "leftToe", "rightToe"]
+JITTER_JOINTS = ["pelvis", "leftKnee", "rightKnee", "leftShoulder", "rightShoulder", "leftElbow",
+                 "rightElbow"]
 
 
 def sub(a, b):
@@ -74,6 +80,32 @@ def correlation(xs, ys):
 def percentile(values, share):
     ordered = sorted(values)
     return ordered[min(len(ordered) - 1, int(share * len(ordered)))] if ordered else float("nan")
+
+
+def lag_of_best_fit(xs, ys, max_lag, sign):
+    """The shift (samples; positive: ys behind xs) at which sign * correlation(xs, ys) is
+    greatest, and that correlation."""
+    n = min(len(xs), len(ys))
+    best_lag, best = 0, float("-inf")
+    for lag in range(-max_lag, max_lag + 1):
+        a = xs[max(0, -lag):n - max(0, lag)]
+        b = ys[max(0, lag):n - max(0, -lag)]
+        r = sign * correlation(a, b)
+        if r > best:
+            best_lag, best = lag, r
+    return best_lag, best
+
+
+def jerks(points, dt):
+    """Per tick, the norm of the third finite difference x fps^3 (m/s^3)."""
+    return [norm(tuple(points[i][k] - 3 * points[i - 1][k] + 3 * points[i - 2][k] - points[i - 3][k]
+                       for k in range(3))) / dt ** 3 for i in range(3, len(points))]
+
+
+def mean_jerk(points, dt):
+    """AGRoL's jitter of one joint: the mean of jerks()."""
+    values = jerks(points, dt)
+    return statistics.fmean(values) if values else 0.0
 
 
 def read_dump(path):
@@ -192,27 +224,36 @@ def report(name, rows, out):
         sol_feet.append(dot(sub(point(r, "sol", "leftAnkle"), point(r, "sol", "rightAnkle")),
                             heading))
     max_lag = min(int(round(0.5 / dt)), n // 3)
-    best_lag, best = 0, float("-inf")
-    for lag in range(-max_lag, max_lag + 1):
-        h = hands[max(0, -lag):n - max(0, lag)]
-        c = cap_feet[max(0, lag):n - max(0, -lag)]
-        r = -correlation(h, c)
-        if r > best:
-            best_lag, best = lag, r
+    best_lag, best = lag_of_best_fit(hands, cap_feet, max_lag, -1.0)
+    # The solved feet's phase against the captured, after the first second (the first strides are
+    # guessed): positive when the solved feet follow the captured.
+    skip = min(int(round(1.0 / dt)), n // 2)
+    phase_lag, phase_r = lag_of_best_fit(cap_feet[skip:], sol_feet[skip:],
+                                         min(max_lag, (n - skip) // 3), 1.0)
     print(f"  hands vs captured feet r = {correlation(hands, cap_feet):+.2f} "
           f"(best -r {best:.2f} with the feet {1000 * best_lag * dt:.0f} ms behind); "
-          f"solved vs captured feet r = {correlation(sol_feet, cap_feet):+.2f}", file=out)
+          f"solved vs captured feet r = {correlation(sol_feet, cap_feet):+.2f} "
+          f"(after 1 s best r {phase_r:.2f} with the solved feet {1000 * phase_lag * dt:.0f} ms "
+          f"behind)", file=out)
+    # Jitter per joint, solved over captured.
+    ratios = []
+    for joint in JITTER_JOINTS:
+        cap = mean_jerk([point(r, "cap", joint) for r in rows], dt)
+        sol = mean_jerk([point(r, "sol", joint) for r in rows], dt)
+        ratios.append(f"{joint} {sol / cap:.1f}x" if cap > 0 else f"{joint} -")
+    print("  jitter solved / captured: " + ", ".join(ratios), file=out)
+    # How low the pelvis goes, and how little the head stays above it.
+    for body in ("cap", "sol"):
+        lowest = min(point(r, body, "pelvis")[1] for r in rows)
+        above = min(point(r, body, "head")[1] - point(r, body, "pelvis")[1] for r in rows)
+        print(f"  {'captured' if body == 'cap' else 'solved  '} pelvis lowest {lowest:.2f} m, "
+              f"head above the pelvis at least {above:.2f} m", file=out)
     # Knee jerk.
     for body in ("cap", "sol"):
-        jerks = []
-        for joint in ("leftKnee", "rightKnee"):
-            p = [point(r, body, joint) for r in rows]
-            for i in range(3, n):
-                d3 = tuple(p[i][k] - 3 * p[i - 1][k] + 3 * p[i - 2][k] - p[i - 3][k]
-                           for k in range(3))
-                jerks.append(norm(d3) / dt ** 3)
+        knee = [j for joint in ("leftKnee", "rightKnee")
+                for j in jerks([point(r, body, joint) for r in rows], dt)]
         print(f"  {'captured' if body == 'cap' else 'solved  '} knee jerk p99 "
-              f"{percentile(jerks, 0.99):.0f} m/s^3", file=out)
+              f"{percentile(knee, 0.99):.0f} m/s^3", file=out)
     figures = what_ifs(rows)
     print("  lower body cm: " + "; ".join(f"{label} {value:.1f}"
                                          for label, value in zip(WHAT_IF_LABELS, figures)),

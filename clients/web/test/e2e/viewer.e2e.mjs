@@ -104,7 +104,8 @@ try {
   // below the hips and the head above them; and most bodies are upright (hips above 0.6 m). A bot
   // picking something up from the floor bends its trunk nearly flat (docs/solver.md item 21:
   // hips 0.54 m, head 0.84 m in the failing run that found it), so the head need only be 5 cm
-  // above the hips (on every bundled clip it stays at least 0.15 m above them, embody-eval --dump).
+  // above the hips (on every bundled clip it stays at least 0.15 m above them: tools/eval/
+  // dump_report.py's "head above the pelvis at least").
   const y = (b, j) => b.joints[j][1];
   const grounded = bodies.filter((b) => {
     const footY = Math.min(y(b, 16), y(b, 20), y(b, 17), y(b, 21));
