@@ -4,6 +4,8 @@ PRESET ?= ci
 BUILD_DIR := build/$(PRESET)
 DEMO_PORT ?= 8080
 DEMO_BOTS ?= 6
+# Node.js from .venv when the machine's is too old for the web client (scripts/bootstrap decides).
+export PATH := $(CURDIR)/.venv/node/bin:$(PATH)
 
 .PHONY: all bootstrap configure build test demo format check-format dev asan release bench clean help
 
@@ -11,7 +13,8 @@ all: build
 
 help:
 	@echo "make demo      start embody-server with $(DEMO_BOTS) demo bots and print the viewer URL"
-	@echo "make test      run every test suite (C++ via ctest, web, Python, conformance, checks)"
+	@echo "make test      run every test suite (C++ via ctest, web, Python, conformance, checks);"
+	@echo "               SKIP=\"e2e fuzz-smoke\" make test skips suites by name (the summary says so)"
 	@echo "make build     bootstrap, configure and build the '$(PRESET)' preset (PRESET=dev|asan|release|ci)"
 	@echo "make bench     build the release preset and run the solver benchmark"
 	@echo "make format    apply .clang-format to every C++ file"
