@@ -19,8 +19,11 @@ help:
 	@echo "make bench     build the release preset and run the solver benchmark"
 	@echo "make format    apply .clang-format to every C++ file"
 
+# The capability checks (each test tool run once) matter only when tests run.
+BOOTSTRAP_FLAGS := $(if $(filter test dev asan release,$(MAKECMDGOALS)),,--no-checks)
+
 bootstrap:
-	@scripts/bootstrap
+	@scripts/bootstrap $(BOOTSTRAP_FLAGS)
 
 configure: bootstrap
 	@mkdir -p build && cmake --preset $(PRESET) > $(BUILD_DIR).configure.log 2>&1 || (cat $(BUILD_DIR).configure.log; exit 1)
