@@ -6,14 +6,11 @@ namespace embody::core {
 
 SolverParams SolverParams::embody() {
   SolverParams p = seed();
-  // Fitted against data/mocap with embody-eval (docs/solver.md, "Embody improvements"; the second
-  // tuning round searched the gait, turn, stance and posture values jointly, scored at
-  // 30, 60 and 90 Hz so that they do not hang on one tick rate; the third round, with
-  // tools/eval/tune.py, moved the stance, turn, trunk-twist, crouch and step-size values; the
-  // fourth added the trunk's velocity feed-forward, the hand-swing gait phase and the trailing
-  // foot on a head-bob minimum, and re-fitted everything with them; the fifth re-fitted with the
-  // settled first tick and the deep bend's limits). The values are the search's, unrounded: near
-  // its optimum the gait is chaotic (docs/solver.md item 17).
+  // The gait, turn, stance, posture and step-size values are fitted to the bundled motion capture
+  // (data/mocap) by tools/eval/tune.py, which scores each candidate with embody-eval at 30, 60 and
+  // 90 Hz so that no value hangs on one tick rate (docs/solver.md, "Tuning the preset"). They are
+  // the search's, unrounded: near its optimum the gait is chaotic (a small change can move a
+  // clip's steps by half a stride). docs/solver.md, "The embody preset", describes each switch.
   p.max_step_height_m = 0.05f;          // apex 2.5 cm: the seed's 0.5 * |step| is a high knee lift
   p.hmd_speed_filter_tau_s = 0.1446f;   // §3.3: low-pass instead of raw frame differences
   p.hmd_speed_horizontal = true;        // nodding is not walking
@@ -60,8 +57,8 @@ SolverParams SolverParams::embody() {
   p.gait_lock_tolerance = 0.0917f;
   p.settle_on_first_tick = true;  // a user calibrated leaning starts with the feet under the pelvis
   p.leg_slack_ratio = 0.0055f;    // the search's; 1 cm of slack, knees a touch bent when standing
-  // heel_off_max_m and knee_bend_drop_m stay 0 and gait_phase_lock false: measured, they cost
-  // more than they saved on the ten clips (docs/solver.md, items 11-13).
+  // heel_off_max_m and knee_bend_drop_m stay 0 and gait_phase_lock false: on the bundled clips
+  // they cost more than they saved (docs/solver.md, "Switches off in embody()").
   return p;
 }
 

@@ -23,8 +23,9 @@ float angle_from_up(const glm::vec3& v);
 // finite.
 Foot dynamic_foot_for_phi(float phi_rad);
 
-// Algorithm 3 read as FIELD.md §1 says: the reflection of the static foot through Q, on the ground
-// (y = ground_y): target = 2Q - P_static.
+// Algorithm 3's stated intent (Q is where COP should end up; read literally, its
+// "Target = Q + (-Direction)" lands on the static foot): the reflection of the static foot through
+// Q, on the ground (y = ground_y): target = 2Q - P_static.
 glm::vec3 step_target(const glm::vec3& static_foot_ws, const glm::vec3& q_ws, float ground_y_m);
 
 // Quadratic Bézier of §2.4: (1-t)² P0 + 2(1-t)t P1 + t² P2, t in [0, 1].

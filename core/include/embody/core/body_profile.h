@@ -16,9 +16,9 @@ enum class Sex : std::uint8_t { male = 0, female = 1 };
 struct BodyProfile {
   Sex sex = Sex::male;
   float mass_kg = 73.0f;  // valid: finite, 20..300 kg
-  float height_m =
-      1.741f;  // stature; valid: finite, 1.0..2.5 m. With CalibrationMode::scale_to_user
-               // it is replaced by the stature measured from the HMD at calibration.
+  // Stature; valid: finite, 1.0..2.5 m. With CalibrationMode::scale_to_user it is replaced by the
+  // stature measured from the HMD at calibration.
+  float height_m = 1.741f;
 
   static BodyProfile average_male() { return {Sex::male, 73.0f, 1.741f}; }
   static BodyProfile average_female() { return {Sex::female, 61.9f, 1.735f}; }
@@ -61,7 +61,8 @@ struct SegmentParameters {
 // The table for one sex, indexed by Segment. Mass fractions are the paper's Table 1 values; the
 // female trunk uses its three parts (15.54 + 14.65 + 12.47 = 42.66 %), not the 45.57 % row. The
 // fractions do not sum exactly to 1 (male 99.99 %, female 100.08 %); the COM divides by the
-// sum of segment masses, so this only rescales the total mass (FIELD.md §1).
+// sum of segment masses (the paper's §2.1: COM = Σ m_i P_i / Σ m_i), so this only rescales the
+// total mass.
 const std::array<SegmentParameters, kSegmentTypeCount>& segment_parameters(Sex sex);
 
 // Mass in kg of one segment of the given type for this profile.

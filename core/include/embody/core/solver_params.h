@@ -1,8 +1,10 @@
 // Every threshold and factor of the body solver, in one struct.
 //
-// SolverParams::seed() is the paper (Fly 2021, shared/seed/paper.txt) read as FIELD.md §1 says;
-// SolverParams::embody() is our improved preset: the seed plus switches (marked [embody]) that the
-// paper does not have. A switch whose value is 0 / false behaves exactly like the paper.
+// SolverParams::seed() is the method of M. Fly, "Simulating avatar self-embodiment using 3-points
+// of tracking" (Aalborg University, 2021) with the paper's values (Algorithms 1-5, §2.4);
+// docs/solver.md, "Readings of the paper", says how its ambiguities are resolved.
+// SolverParams::embody() is our preset: the seed plus switches (marked [embody]) that the paper
+// does not have. A switch whose value is 0 / false behaves exactly like the paper.
 // docs/solver.md has the same table with the reasons.
 #pragma once
 
@@ -16,8 +18,8 @@ enum class CalibrationMode : std::uint8_t {
   // Default: the avatar is scaled to the user's stature, measured from the standing eye height.
   scale_to_user = 0,
   // The paper's §3.2: the avatar keeps BodyProfile::height_m and the ground is moved so the
-  // avatar's
-  // eyes sit at the measured eye height (ground_offset_m = eye height - avatar eye height).
+  // avatar's eyes sit at the measured eye height (ground_offset_m = eye height - avatar eye
+  // height).
   fixed_avatar_ground_offset = 1,
 };
 
@@ -36,18 +38,17 @@ struct SolverParams {
   // θ = angle(COP->COM, up); a step is considered only when θ > this. Alg. 1 line 3: 10°.
   float theta_trigger_rad = 0.17453293f;
 
-  // --- Balance: Algorithm 2 (Check Distance)
-  // ------------------------------------------------------ "Feet near COP": a step happens only if
-  // a foot is within this distance of COP; both feet this far or farther trigger Reset Foot. Alg. 2
-  // lines 1 and 12: 0.5 m.
+  // --- Balance: Algorithm 2 (Check Distance) -----------------------------------------------------
+  // "Feet near COP": a step happens only if a foot is within this distance of COP; both feet this
+  // far or farther trigger Reset Foot. Alg. 2 lines 1 and 12: 0.5 m.
   float check_distance_cop_m = 0.5f;
   // F_D steps when |F_S -> Q| <= this and F_S is planted; otherwise F_S steps. Alg. 2 line 2: 0.3
   // m.
   float check_distance_q_m = 0.3f;
 
-  // --- Step: Algorithm 4 (Follow Foot Path) and §2.4
-  // ---------------------------------------------- t += dt * (step_length_factor * |P0P2| +
-  // hmd_speed_factor * |HMD speed|), §2.4.1: 10 and 10 (1/m, s/m).
+  // --- Step: Algorithm 4 (Follow Foot Path) and §2.4 ---------------------------------------------
+  // t += dt * (step_length_factor * |P0P2| + hmd_speed_factor * |HMD speed|), §2.4.1: 10 and 10
+  // (1/m, s/m).
   float step_length_factor = 10.f;
   float hmd_speed_factor = 10.f;
   // §2.4 rule 2: a step completes within 1 s. The speed modifier is raised to at least
@@ -59,30 +60,27 @@ struct SolverParams {
   // [embody] Upper bound of P1's height above the ground, metres; 0 = unbounded (paper).
   float max_step_height_m = 0.f;
 
-  // --- Reset: Algorithm 5 (Reset Foot) and §2.4.2
-  // ------------------------------------------------- Control over a foot is disabled for this
-  // long, during which it falls back to neutral. 0.5 s.
+  // --- Reset: Algorithm 5 (Reset Foot) and §2.4.2 ------------------------------------------------
+  // Control over a foot is disabled for this long, during which it falls back to neutral. 0.5 s.
   float reset_duration_s = 0.5f;
   // §2.4.2: a tracking loss (any valid bit going from set to clear) resets both feet.
   bool reset_on_tracking_loss = true;
 
-  // --- HMD speed (§2.4.1, §3.3)
-  // -------------------------------------------------------------------- [embody] Time constant of
-  // a first-order low-pass on the HMD speed, seconds; 0 = raw per-frame speed |p_now - p_prev| / dt
-  // (paper). The paper's §3.3 suggests a low-pass filter.
+  // --- HMD speed (§2.4.1, §3.3) ------------------------------------------------------------------
+  // [embody] Time constant of a first-order low-pass on the HMD speed, seconds; 0 = raw per-frame
+  // speed |p_now - p_prev| / dt (paper). The paper's §3.3 suggests a low-pass filter.
   float hmd_speed_filter_tau_s = 0.f;
   // [embody] Use only the horizontal HMD speed (false: 3-D speed, as the paper).
   bool hmd_speed_horizontal = false;
 
-  // --- Trunk: spring-damper joints standing in for the paper's configurable joints (§2)
-  // ----------- The hips follow their target with x'' = k (target - x) - c x', integrated
-  // implicitly (stable at any dt). Stiffness 1/s², damping 1/s. Seed: ω = 40 rad/s, critically
-  // damped (c = 2ω).
+  // --- Trunk: a spring-damper for the paper's configurable joints (§2) ---------------------------
+  // The hips follow their target with x'' = k (target - x) - c x', integrated implicitly (stable at
+  // any dt). Stiffness 1/s², damping 1/s. Seed: ω = 40 rad/s, critically damped (c = 2ω).
   float trunk_stiffness = 1600.f;
   float trunk_damping = 80.f;
   // [embody] Share of the target's own velocity the damping lets through: the damper acts on
   // x' - share * target' instead of x', so a pelvis following a head that walks at constant
-  // speed no longer trails it by 2 v / ω (6 cm at 1.2 m/s with the seed's spring). 0 = off.
+  // speed does not trail it by 2 v / ω (6 cm at 1.2 m/s with the seed's spring). 0 = off.
   float trunk_velocity_feedforward = 0.f;
   // [embody] ... on the vertical this share of it (1: all of it; 0: the spring smooths the
   // pelvis' ups and downs, a hop's or a nod's, while it still keeps up with a walking head).
@@ -91,11 +89,10 @@ struct SolverParams {
   // The hips never lag their target by more than this, metres (keeps the trunk length sane).
   float trunk_max_lag_m = 0.15f;
 
-  // --- [embody] switches
-  // ---------------------------------------------------------------------------- Lean / hip hinge:
-  // the hips stay back over the feet while the head moves up to this far horizontally from the
-  // feet's midpoint, so leaning bends the trunk instead of stepping. 0 = off (paper: the trunk
-  // hangs straight below the head; all users noticed it cannot lean, §3.4.1).
+  // --- [embody] switches -------------------------------------------------------------------------
+  // Lean / hip hinge: the hips stay back over the feet while the head moves up to this far
+  // horizontally from the feet's midpoint, so leaning bends the trunk instead of stepping. 0 = off
+  // (paper: the trunk hangs straight below the head; all users noticed it cannot lean, §3.4.1).
   float hip_hinge_max_m = 0.f;
   // Crouch: when the head is lower than standing, the hips move back by this fraction of the drop
   // (VRIK's moveBodyBackWhenCrouching). 0 = off.
@@ -121,7 +118,7 @@ struct SolverParams {
   // leg can reach it. 0 = off.
   float max_step_length_m = 0.f;
 
-  // --- [embody] gait, posture and body model (docs/solver.md, "Embody improvements") ----------
+  // --- [embody] gait, posture and body model (docs/solver.md, "The embody preset") ---------------
   // Joint-centre proportions: the head joint at the skull base (0.910 H), the neck joint at C7
   // (0.865 H) and the shoulder joints at the glenohumeral centres (0.215 H apart) instead of the
   // chin, acromion height and biacromial breadth of the seed's table (docs/solver.md).
@@ -202,7 +199,7 @@ struct SolverParams {
   // little knee bend instead of snapping straight, metres. 0 = off (hard IK, the paper).
   float leg_ik_softness_m = 0.f;
 
-  // --- [embody] Phase-locked gait (docs/solver.md, "Phase-locked gait") -------------------------
+  // --- [embody] Phase-locked gait (docs/solver.md, "Head-bob phase lock") ------------------------
   // A walking head is highest in the middle of each swing (the other leg is upright under the
   // body). With gait_phase_lock on (and gait_step_duration_s > 0), each maximum of the HMD height
   // while walking re-times an oscillator of period = the time between maxima: the swinging foot
@@ -226,7 +223,7 @@ struct SolverParams {
   // (the default: on the ten clips the sway picked the wrong foot too often, docs/solver.md).
   float gait_sway_tau_s = 0.f;
 
-  // --- [embody] Hand-swing gait phase (docs/solver.md, "Hand-swing gait phase") ----------------
+  // --- [embody] Hand-swing gait phase (docs/solver.md, "Hand-swing gait phase") ------------------
   // Walking arms swing against the legs: the left hand is furthest forward about when the right
   // foot lands. With gait_hand_swing_min_m > 0 (and gait_step_duration_s > 0), each extreme of
   // the hands' fore-aft separation (left wrist minus right wrist along the heading, about its
@@ -255,9 +252,10 @@ struct SolverParams {
   float elbow_from_controller = 0.f;
   float elbow_pole_tau_s = 0.f;  // low-pass of that pole, seconds (0: none)
 
-  // The paper's values (FIELD.md §1 readings).
+  // The paper's values (docs/solver.md, "Readings of the paper").
   static SolverParams seed() { return SolverParams{}; }
-  // Our preset: the seed with the [embody] switches on (a later tuning pass fits them to mocap).
+  // Our preset: the seed with the [embody] switches on, their values fitted to the bundled motion
+  // capture (docs/solver.md, "Tuning the preset").
   static SolverParams embody();
 };
 

@@ -11,8 +11,8 @@ namespace embody::core {
 
 struct TwoBoneIkResult {
   glm::vec3 mid_ws{0.f};  // elbow / knee
-  glm::vec3 end_ws{
-      0.f};  // wrist / ankle: the target when reached, else the nearest reachable point
+  // Wrist / ankle: the target when reached, else the nearest reachable point.
+  glm::vec3 end_ws{0.f};
   // False when |target - root| is outside [|upper - lower|, upper + lower] (beyond `tolerance_m`);
   // the chain then points straight at the target (fully extended or fully folded).
   bool reached = true;
