@@ -102,9 +102,9 @@ try {
   const bodies = await viewer.evaluate(() => window.__embody.bodies());
   // Mocap bots may crouch or sit for a moment, so "standing" means: feet on the floor, both feet
   // below the hips and the head above them; and most bodies are upright (hips above 0.6 m). A bot
-  // picking something up from the floor bends its trunk nearly flat (docs/solver.md item 21:
-  // hips 0.54 m, head 0.84 m in the failing run that found it), so the head need only be 5 cm
-  // above the hips (on every bundled clip it stays at least 0.15 m above them: tools/eval/
+  // picking something up from the floor bends its trunk nearly flat (docs/solver.md, "Deep bends
+  // hinge": the head can come down to 0.3 m above the hips), so the head need only be 5 cm above
+  // the hips (on every bundled clip it stays at least 0.15 m above them: tools/eval/
   // dump_report.py's "head above the pelvis at least").
   const y = (b, j) => b.joints[j][1];
   const grounded = bodies.filter((b) => {
