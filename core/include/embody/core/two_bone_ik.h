@@ -52,8 +52,8 @@ inline float exp_of_nonpositive(float x) {
 // for a target `distance_m` away. Closer than `chain_m - softness_m` it is the distance itself;
 // beyond, it approaches the full length exponentially (chain - s + s (1 - e^(-(d - chain + s) /
 // s))), so the middle joint never snaps straight as the target passes full extension (a knee
-// "pop"), at the price of ending up to 1 - 1/e of `softness_m` short when the target is exactly at
-// full reach. softness_m <= 0 returns `distance_m`.
+// "pop"), at the price of falling short of a reachable target by up to softness_m / e (37 %),
+// the most when the target is exactly at full reach. softness_m <= 0 returns `distance_m`.
 inline float soft_reach_m(float distance_m, float chain_m, float softness_m) {
   const float hard = chain_m - softness_m;
   if (softness_m <= 0.f || distance_m <= hard) {
