@@ -11,8 +11,8 @@ namespace embody::core {
 
 struct TwoBoneIkResult {
   glm::vec3 mid_ws{0.f};  // elbow / knee
-  glm::vec3 end_ws{
-      0.f};  // wrist / ankle: the target when reached, else the nearest reachable point
+  // Wrist / ankle: the target when reached, else the nearest reachable point.
+  glm::vec3 end_ws{0.f};
   // False when |target - root| is outside [|upper - lower|, upper + lower] (beyond `tolerance_m`);
   // the chain then points straight at the target (fully extended or fully folded).
   bool reached = true;
@@ -52,8 +52,8 @@ inline float exp_of_nonpositive(float x) {
 // for a target `distance_m` away. Closer than `chain_m - softness_m` it is the distance itself;
 // beyond, it approaches the full length exponentially (chain - s + s (1 - e^(-(d - chain + s) /
 // s))), so the middle joint never snaps straight as the target passes full extension (a knee
-// "pop"), at the price of ending up to 1 - 1/e of `softness_m` short when the target is exactly at
-// full reach. softness_m <= 0 returns `distance_m`.
+// "pop"), at the price of falling short of a reachable target by up to softness_m / e (37 %),
+// the most when the target is exactly at full reach. softness_m <= 0 returns `distance_m`.
 inline float soft_reach_m(float distance_m, float chain_m, float softness_m) {
   const float hard = chain_m - softness_m;
   if (softness_m <= 0.f || distance_m <= hard) {
