@@ -385,8 +385,8 @@ std::vector<std::pair<int, StepEvent>> walk_with_peaks(BodySolver& solver, Solve
   return events;
 }
 
-// The embody preset with the head-bob phase lock on and the lock's own values as item 13 of
-// docs/solver.md describes them (the header's defaults, which the hand-swing preset re-tunes).
+// The embody preset with the head-bob phase lock on and the lock's own values as docs/solver.md,
+// "Head-bob phase lock", describes them (the header's defaults, which the hand-swing preset re-tunes).
 SolverParams head_bob_lock_params() {
   SolverParams params = SolverParams::embody();
   const SolverParams defaults;
@@ -396,8 +396,8 @@ SolverParams head_bob_lock_params() {
   params.gait_lock_timeout_periods = defaults.gait_lock_timeout_periods;
   params.gait_lock_min_speed_mps = defaults.gait_lock_min_speed_mps;
   params.gait_stance_lead_share = defaults.gait_stance_lead_share;
-  // The backstop between peaks (the distance trigger, widened by this factor) as item 13 had it,
-  // and no step from the reach rule.
+  // The backstop between peaks (the distance trigger, widened by this factor)  of the phase
+  // lock's own tuning, and no step from the reach rule.
   params.gait_bob_trigger_factor = 3.349f;
   params.gait_unreachable_step_m = 0.f;
   return params;
@@ -487,7 +487,7 @@ TEST(EmbodyGait, HandSwingNamesTheFootThatLandsAndWhen) {
   params.gait_hand_lag_s = 0.1f;
   params.gait_lock_tolerance = 0.f;
   // A walking swing share (a swing of 0.95 of a step, almost no double support, leaves a walk that
-  // starts on the wrong foot out of phase for the whole 5 s; docs/solver.md item 16).
+  // starts on the wrong foot out of phase for the whole 5 s; docs/solver.md, "Hand-swing gait phase").
   params.gait_swing_share = 0.8f;
   const float step_s = 0.6f;
   for (const bool left_first : {true, false}) {
@@ -597,9 +597,9 @@ TEST(EmbodyPosture, CrouchLowersThePelvisAndBendsItBehindTheHead) {
   }
   const glm::vec3 pelvis = out.world[0].position;
   const glm::vec3 head = out.world[index_of(Joint::head)].position;
-  // The pelvis takes the dead zone and crouch_pelvis_share of the rest of the 0.4 m drop
-  // (0.05 + 0.618 * 0.35 = 0.27 m; a little more where the trunk's lean is capped at 0.7 of its
-  // length), far less than the head ...
+  // The pelvis takes part of the 0.4 m drop (past the dead zone, crouch_pelvis_share of the rest,
+  // less where the deep bend's saturation and the trunk's lean share it out), far less than the
+  // head ...
   EXPECT_GT(standing_pelvis.y - pelvis.y, 0.15f);
   EXPECT_LT(standing_pelvis.y - pelvis.y, 0.3f);
   // ... and the trunk flexes for the rest: the pelvis sits behind (+Z) the head.

@@ -33,7 +33,7 @@ if(TARGET embody-eval)
   target_include_directories(eval_solve_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(eval_solve_test DISCOVERY_TIMEOUT 60)
 
-  # tools/eval/tune.py (the parameter search of docs/solver.md item 14), three iterations.
+  # tools/eval/tune.py (the parameter search of docs/solver.md, "Tuning the preset"), three iterations.
   find_package(Python3 COMPONENTS Interpreter)
   if(Python3_Interpreter_FOUND)
     add_test(NAME tools.tune_search

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """tools/eval/dump_report.py end to end: on a dump of the bundled walk it reports every section,
-the hands' swing against the captured feet is the strong negative correlation docs/solver.md
-item 16 quotes, and the what-ifs are ordered (captured feet and pelvis both < feet < solved); a
+the hands' swing against the captured feet is a strong negative correlation (the premise of
+docs/solver.md, "Hand-swing gait phase"), and the what-ifs are ordered (captured feet and pelvis both < feet < solved); a
 missing file and an unknown clip are refused.
 
     python3 tests/tools/dump_report_test.py EMBODY_EVAL_BINARY
