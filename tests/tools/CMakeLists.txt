@@ -4,7 +4,7 @@ if(NOT TARGET embody_eval_lib)
   return()
 endif()
 
-add_executable(eval_lib_test bvh_test.cpp capture_test.cpp metrics_test.cpp)
+add_executable(eval_lib_test bvh_test.cpp capture_test.cpp metrics_test.cpp statue_test.cpp)
 target_link_libraries(eval_lib_test PRIVATE embody_eval_lib embody_test_support)
 target_include_directories(eval_lib_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(eval_lib_test PRIVATE

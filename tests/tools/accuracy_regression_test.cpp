@@ -16,7 +16,7 @@ struct Bound {
   const char* clip;
   SolverMode mode;
   // Measured values (cm, cm, cm/s, m/s^3) when the bounds were set.
-  double mpjpe_all_cm, mpjpe_lower_cm, foot_skate_cm_s, jitter_m_s3;
+  double mpjpe_all_cm, mpjpe_lower_cm, skate_cm_s, jitter_m_s3;
 };
 
 std::string mode_name(SolverMode mode) {
@@ -34,11 +34,12 @@ TEST_P(AccuracyRegression, StaysWithinTheMeasuredBounds) {
   const auto bound = [](double measured, double slack) { return 1.15 * measured + slack; };
   EXPECT_LE(m.mpjpe_all_cm, bound(b.mpjpe_all_cm, 0.3)) << b.clip << " " << mode_name(b.mode);
   EXPECT_LE(m.mpjpe_lower_cm, bound(b.mpjpe_lower_cm, 0.3)) << b.clip << " " << mode_name(b.mode);
-  EXPECT_LE(m.foot_skate_cm_s, bound(b.foot_skate_cm_s, 1.0)) << b.clip << " " << mode_name(b.mode);
+  EXPECT_LE(m.skate_at_captured_contact_cm_s, bound(b.skate_cm_s, 1.0))
+      << b.clip << " " << mode_name(b.mode);
   EXPECT_LE(m.jitter_solved_m_s3, bound(b.jitter_m_s3, 20.0)) << b.clip << " " << mode_name(b.mode);
   std::printf("%s %s: all %.2f lower %.2f skate %.2f jitter %.1f\n", b.clip,
-              mode_name(b.mode).c_str(), m.mpjpe_all_cm, m.mpjpe_lower_cm, m.foot_skate_cm_s,
-              m.jitter_solved_m_s3);
+              mode_name(b.mode).c_str(), m.mpjpe_all_cm, m.mpjpe_lower_cm,
+              m.skate_at_captured_contact_cm_s, m.jitter_solved_m_s3);
 }
 
 std::string name_of(const ::testing::TestParamInfo<Bound>& info) {

@@ -90,6 +90,27 @@ TEST_F(EvalCli, EvaluatesATinyMbNamedClipAndWritesJsonAndDump) {
   EXPECT_EQ(rows, 120u);  // 239 intervals at 120 fps -> 120 ticks at 60 Hz
 }
 
+TEST_F(EvalCli, ScoresTheStatueWithTheSameMetricsAndRefusesSolverOptionsForIt) {
+  const std::string clip =
+      write("tiny_mb.bvh", embody::eval::testing::mb_clip_with_tpose(240, 0.0));
+  const std::string json = (dir_ / "statue.json").string();
+  const CliRun r = run("--mode statue --json " + json + " " + clip);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("mode statue"), std::string::npos) << r.output;
+  std::ifstream in(json);
+  const nlohmann::json doc = nlohmann::json::parse(in);
+  ASSERT_EQ(doc["clips"].size(), 1u);
+  const nlohmann::json& m = doc["clips"][0]["metrics"];
+  // The tiny clip barely moves: the statue (its own first tick) is close to it, and never steps.
+  EXPECT_LT(m["mpjpe_lower_cm"].get<double>(), 5.0) << m;
+  EXPECT_EQ(m["steps_solved"], 0);
+  EXPECT_EQ(m["cadence_solved_spm"], 0.0);
+  EXPECT_TRUE(m.contains("foot_slide_solved_cm_s")) << m;
+  EXPECT_TRUE(m.contains("skate_at_captured_contact_cm_s")) << m;
+  EXPECT_EQ(run("--mode statue --params x.json " + clip).status, 2);
+  EXPECT_EQ(run("--mode statue --body measured " + clip).status, 2);
+}
+
 TEST_F(EvalCli, ReportsABadFileAndStillEvaluatesTheOthers) {
   const std::string good = write("good.bvh", embody::eval::testing::mb_clip_with_tpose(120, 0.0));
   const std::string bad = write("bad.bvh", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n");
@@ -111,7 +132,7 @@ TEST_F(EvalCli, RejectsBadUsage) {
   EXPECT_EQ(run("--body tall x.bvh").status, 2);
   const CliRun help = run("--help");
   EXPECT_EQ(help.status, 0);
-  EXPECT_NE(help.output.find("--mode seed|embody"), std::string::npos);
+  EXPECT_NE(help.output.find("--mode statue|seed|embody"), std::string::npos);
 }
 
 TEST_F(EvalCli, RunsAtAnotherTickRate) {

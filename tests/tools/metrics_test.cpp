@@ -1,6 +1,7 @@
 #include "embody/eval/metrics.h"
 
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -10,9 +11,10 @@ namespace {
 
 constexpr double kHz = 60.0;
 
-// A synthetic walk along +Z at 1 m/s: each foot alternates 0.5 s of stance with 0.5 s of swing
-// (raised 10 cm at mid-swing), feet 0.2 m apart; everything else rides with the pelvis.
-std::vector<JointPositions> walk(std::size_t ticks, double width_m = 0.2) {
+// A synthetic walk along +Z at 1 m/s: each foot alternates half a cycle of stance with half a
+// cycle of swing (raised 10 cm at mid-swing), feet 0.2 m apart; everything else rides with the
+// pelvis. The default cycle (1 s) is 120 steps a minute.
+std::vector<JointPositions> walk(std::size_t ticks, double width_m = 0.2, double cycle_s = 1.0) {
   std::vector<JointPositions> body(ticks);
   for (std::size_t t = 0; t < ticks; ++t) {
     const double time = static_cast<double>(t) / kHz;
@@ -24,16 +26,17 @@ std::vector<JointPositions> walk(std::size_t ticks, double width_m = 0.2) {
     p[kLeftHip] = {0.1, 0.9, z};
     p[kRightHip] = {-0.1, 0.9, z};
     for (int foot = 0; foot < 2; ++foot) {
-      // Cycle of 1 s; the right foot is half a cycle behind the left one.
-      const double phase = std::fmod(time + (foot == 0 ? 0.0 : 0.5), 1.0);
-      const double cycle_start = time - phase;
+      // The right foot is half a cycle behind the left one.
+      const double phase =
+          std::fmod(time / cycle_s + (foot == 0 ? 0.0 : 0.5), 1.0);  // 0..1 of a cycle
+      const double cycle_start = time - phase * cycle_s;
       double foot_z, height;
       if (phase < 0.5) {  // stance: the foot stays where it landed
         foot_z = cycle_start;
         height = 0.0;
-      } else {  // swing: 1 m forward in 0.5 s
+      } else {  // swing: one cycle's travel forward in half a cycle
         const double s = (phase - 0.5) / 0.5;
-        foot_z = cycle_start + s;
+        foot_z = cycle_start + s * cycle_s;
         height = 0.1 * std::sin(std::numbers::pi * s);
       }
       const double x = (foot == 0 ? 0.5 : -0.5) * width_m;
@@ -56,7 +59,11 @@ TEST(Metrics, AreZeroForAPerfectSolve) {
   EXPECT_EQ(m.steps_matched, m.steps_captured);
   EXPECT_DOUBLE_EQ(m.step_latency_ms, 0.0);
   EXPECT_NEAR(m.stance_width_solved_cm, 20.0, 1e-9);
-  EXPECT_NEAR(m.foot_skate_cm_s, 0.0, 1e-9);
+  EXPECT_NEAR(m.skate_at_captured_contact_cm_s, 0.0, 1e-9);
+  EXPECT_NEAR(m.foot_slide_solved_cm_s, m.foot_slide_captured_cm_s, 1e-9);
+  EXPECT_DOUBLE_EQ(m.cadence_error_spm, 0.0);
+  EXPECT_EQ(m.touchdowns_matched, m.steps_captured);
+  EXPECT_DOUBLE_EQ(m.touchdown_error_ms, 0.0);
 }
 
 TEST(Metrics, ContactsFollowStanceAndStepsAreCounted) {
@@ -137,8 +144,105 @@ TEST(Metrics, ASlidingPlantedFootIsSkating) {
     }
   }
   const ClipMetrics m = compute_metrics(body, sliding, kHz);
-  EXPECT_NEAR(m.foot_skate_cm_s, 12.0, 0.5);
-  EXPECT_NEAR(m.foot_skate_captured_cm_s, 0.0, 0.5);
+  EXPECT_NEAR(m.skate_at_captured_contact_cm_s, 12.0, 0.5);
+  EXPECT_NEAR(m.captured_speed_at_contact_cm_s, 0.0, 0.5);
+}
+
+// Two feet on their own tracks, everything else still: the left foot's toe at `left_toe_y(t)`
+// (the ankle 6 cm above it) sliding along +X at `left_speed`; the right foot 30 cm up, swinging
+// along +Z at 3 m/s.
+std::vector<JointPositions> feet(std::size_t ticks, double left_speed_mps,
+                                 const std::function<double(std::size_t)>& left_toe_y) {
+  std::vector<JointPositions> body(ticks);
+  for (std::size_t t = 0; t < ticks; ++t) {
+    const double time = static_cast<double>(t) / kHz;
+    JointPositions& p = body[t];
+    p.fill(glm::dvec3(0.0, 1.2, 0.0));
+    p[kLeftHip] = {0.1, 0.9, 0.0};
+    p[kRightHip] = {-0.1, 0.9, 0.0};
+    const double x = left_speed_mps * time;
+    p[kLeftToe] = {x, left_toe_y(t), 0.12};
+    p[kLeftAnkle] = {x, left_toe_y(t) + 0.06, 0.0};
+    p[kRightAnkle] = {-0.1, 0.36, 3.0 * time};
+    p[kRightToe] = {-0.1, 0.30, 3.0 * time + 0.12};
+  }
+  return body;
+}
+
+TEST(Metrics, OnTheFloorIsTheLowerJointNearTheFloorAndDropsSkims) {
+  // Toe on the floor (2 cm) for 1 s, up 20 cm, a 3-tick skim at 3 cm (shorter than 0.1 s), up
+  // again, and back down for good at tick 120.
+  const auto body = feet(180, 0.0, [](std::size_t t) {
+    if (t < 60 || t >= 120) {
+      return 0.02;
+    }
+    return t >= 90 && t < 93 ? 0.03 : 0.2;
+  });
+  const FootContacts f = detect_on_floor(body, kHz);
+  EXPECT_TRUE(f[0][0]);
+  EXPECT_TRUE(f[0][59]);
+  EXPECT_FALSE(f[0][60]);
+  EXPECT_FALSE(f[0][91]);  // the skim
+  EXPECT_TRUE(f[0][120]);
+  EXPECT_FALSE(f[1][10]);  // the swinging foot is 30 cm up
+  // The ankle counts too: a heel strike with the toe still 10 cm up is on the floor.
+  auto heel = body;
+  heel[30][kLeftToe].y = 0.10;
+  heel[30][kLeftAnkle].y = 0.04;
+  EXPECT_TRUE(detect_on_floor(heel, kHz)[0][30]);
+}
+
+TEST(Metrics, FootSlideIsTheSpeedOfAFootOnTheFloorNotOfOneInTheAir) {
+  const auto planted = feet(120, 0.0, [](std::size_t) { return 0.02; });
+  const auto sliding = feet(120, 0.3, [](std::size_t) { return 0.02; });
+  const ClipMetrics m = compute_metrics(planted, sliding, kHz);
+  // Only the left foot is on the floor (half the foot-ticks); the right one's 3 m/s is a swing.
+  EXPECT_NEAR(m.foot_slide_solved_cm_s, 30.0, 1e-6);
+  EXPECT_NEAR(m.foot_slide_captured_cm_s, 0.0, 1e-9);
+  EXPECT_NEAR(m.floor_share_solved, 0.5, 1e-9);
+  EXPECT_NEAR(m.floor_share_captured, 0.5, 1e-9);
+  // The same slide 6 cm up is not on the floor: it floats, and is no foot slide.
+  const auto floating = feet(120, 0.3, [](std::size_t) { return 0.06; });
+  const ClipMetrics up = compute_metrics(planted, floating, kHz);
+  EXPECT_DOUBLE_EQ(up.foot_slide_solved_cm_s, 0.0);
+  EXPECT_DOUBLE_EQ(up.floor_share_solved, 0.0);
+}
+
+TEST(Metrics, FootSlideFollowsTheToeWhenTheHeelRises) {
+  // The toe stays put while the ankle lifts and swings forward over it (push-off): no slide.
+  auto body = feet(60, 0.0, [](std::size_t) { return 0.01; });
+  for (std::size_t t = 0; t < body.size(); ++t) {
+    const double s = static_cast<double>(t) / static_cast<double>(body.size());
+    body[t][kLeftAnkle] = {0.0, 0.07 + 0.05 * s, 0.12 * s};
+  }
+  EXPECT_NEAR(foot_slide_m_s(body, detect_on_floor(body, kHz), kHz), 0.0, 1e-12);
+}
+
+TEST(Metrics, CadenceCountsStepsPerMinuteAndTimesTheTouchDowns) {
+  const auto body = walk(600);  // 10 s, a step every 0.5 s
+  const ClipMetrics same = compute_metrics(body, body, kHz);
+  // Left swings start at 0.5, 1.5, ... 9.5 s (the last never lands), right at 1, 2, ... 9 s:
+  // 18 steps in 10 s.
+  EXPECT_NEAR(same.cadence_captured_spm, 108.0, 1e-9);
+  EXPECT_DOUBLE_EQ(same.cadence_solved_spm, same.cadence_captured_spm);
+  // Twice as many steps: the cadence error is the difference.
+  const ClipMetrics fast = compute_metrics(body, walk(600, 0.2, 0.5), kHz);
+  EXPECT_GT(fast.cadence_solved_spm, 1.9 * fast.cadence_captured_spm);
+  EXPECT_NEAR(fast.cadence_error_spm, fast.cadence_solved_spm - fast.cadence_captured_spm, 1e-9);
+  // Landing 100 ms early (the solved walk is the captured one 6 ticks ahead): same cadence,
+  // 100 ms touch-down error on every matched step.
+  const std::vector<JointPositions> captured(body.begin() + 6, body.end());
+  const std::vector<JointPositions> early(body.begin(), body.end() - 6);
+  const ClipMetrics m = compute_metrics(captured, early, kHz);
+  EXPECT_EQ(m.steps_solved, m.steps_captured);
+  EXPECT_DOUBLE_EQ(m.cadence_error_spm, 0.0);
+  EXPECT_EQ(m.touchdowns_matched, m.steps_captured);
+  EXPECT_NEAR(m.touchdown_error_ms, 100.0, 1e-6);
+  // A body that never steps has no matched touch-downs and the whole cadence as its error.
+  std::vector<JointPositions> still(body.size(), body.front());
+  const ClipMetrics s = compute_metrics(body, still, kHz);
+  EXPECT_EQ(s.touchdowns_matched, 0u);
+  EXPECT_NEAR(s.cadence_error_spm, 108.0, 1e-9);
 }
 
 TEST(Metrics, SunkenAndRaisedFeetArePenetrationAndFloat) {
@@ -174,10 +278,21 @@ TEST(Metrics, MeansAverageTheClipsAndSumTheSteps) {
   a.step_latency_ms = 100.0;
   b.steps_matched = 3;
   b.step_latency_ms = 200.0;
+  a.touchdowns_matched = 3;
+  a.touchdown_error_ms = 40.0;
+  b.touchdowns_matched = 1;
+  b.touchdown_error_ms = 80.0;
+  a.foot_slide_solved_cm_s = 10.0;
+  b.foot_slide_solved_cm_s = 30.0;
+  a.cadence_error_spm = 6.0;
   const ClipMetrics m = mean_metrics({a, b});
   EXPECT_DOUBLE_EQ(m.mpjpe_all_cm, 3.0);
   EXPECT_EQ(m.steps_captured, 7u);
   EXPECT_DOUBLE_EQ(m.step_latency_ms, 175.0);
+  EXPECT_DOUBLE_EQ(m.touchdown_error_ms, 50.0);
+  EXPECT_EQ(m.touchdowns_matched, 4u);
+  EXPECT_DOUBLE_EQ(m.foot_slide_solved_cm_s, 20.0);
+  EXPECT_DOUBLE_EQ(m.cadence_error_spm, 3.0);
 }
 
 }  // namespace

@@ -95,7 +95,8 @@ def score(eval_bin, clips, params, seeds, rates, min_wins, win_penalty):
         for c, s in zip(r["clips"], seed["clips"]):
             m, sm = c["metrics"], s["metrics"]
             if (m["mpjpe_lower_cm"] < sm["mpjpe_lower_cm"]
-                    and m["foot_skate_cm_s"] < sm["foot_skate_cm_s"]):
+                    and m["skate_at_captured_contact_cm_s"]
+                    < sm["skate_at_captured_contact_cm_s"]):
                 wins += 1
         mean = r["mean"]
         lower = mean["mpjpe_lower_cm"]

@@ -1,6 +1,7 @@
 // embody-eval: measures the body solver against captured motion (docs/accuracy.md).
 //
-//   embody-eval [--mode seed|embody] [--tick-hz HZ] [--json FILE] [--dump FILE.csv] CLIP.bvh...
+//   embody-eval [--mode statue|seed|embody] [--tick-hz HZ] [--json FILE] [--dump FILE.csv]
+//   CLIP.bvh...
 #include <cstdlib>
 #include <exception>
 #include <fstream>
@@ -15,6 +16,7 @@
 #include "embody/eval/metrics.h"
 #include "embody/eval/report.h"
 #include "embody/eval/solve.h"
+#include "embody/eval/statue.h"
 
 namespace {
 
@@ -25,7 +27,10 @@ captured clip (head -> HMD at the eyes, wrists -> controllers), and compares the
 the captured one joint by joint, in metres and world space. Prints one row per clip and the mean.
 
 options:
-  --mode seed|embody  solver parameters: seed = the paper's (SolverParams::seed()),
+  --mode statue|seed|embody
+                      statue = no solver: the first tick's captured body carried rigidly under
+                      the HMD's position and heading (the naive avatar, scored the same way);
+                      seed = the paper's solver parameters (SolverParams::seed());
                       embody = ours (SolverParams::embody()); default embody
   --tick-hz HZ        solver tick rate; the capture is resampled to it (default 60)
   --body calibrated|measured
@@ -71,8 +76,9 @@ int main(int argc, char** argv) {
       return 0;
     } else if (arg == "--mode") {
       const char* v = value();
-      if (v == nullptr || (std::string_view(v) != "seed" && std::string_view(v) != "embody")) {
-        return usage_error("--mode takes seed or embody");
+      if (v == nullptr || (std::string_view(v) != "statue" && std::string_view(v) != "seed" &&
+                           std::string_view(v) != "embody")) {
+        return usage_error("--mode takes statue, seed or embody");
       }
       mode = v;
     } else if (arg == "--body") {
@@ -116,6 +122,12 @@ int main(int argc, char** argv) {
     }
   }
 
+  const bool statue = mode == "statue";
+  if (statue && (!params_path.empty() || print_params || body != "calibrated")) {
+    return usage_error(
+        "--mode statue runs no solver: --params, --print-params and --body do not "
+        "apply");
+  }
   const SolverMode solver_mode = mode == "seed" ? SolverMode::kSeed : SolverMode::kEmbody;
   embody::core::SolverParams params = params_for(solver_mode);
   if (!params_path.empty()) {
@@ -160,8 +172,10 @@ int main(int argc, char** argv) {
       result.eye_height_m = capture.eye_height_m;
       result.captured = capture.joints;
       result.tracking = capture.tracking;
-      result.solved = solve_capture(
-          capture, params, body == "measured" ? BodyModel::kMeasured : BodyModel::kCalibrated);
+      result.solved = statue ? statue_capture(capture)
+                             : solve_capture(capture, params,
+                                             body == "measured" ? BodyModel::kMeasured
+                                                                : BodyModel::kCalibrated);
       result.metrics = compute_metrics(result.captured, result.solved, tick_hz);
       results.push_back(std::move(result));
     } catch (const std::exception& e) {

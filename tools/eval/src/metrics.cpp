@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace embody::eval {
 namespace {
@@ -111,7 +112,76 @@ double safe_ratio(double a, double b) {
   return b > 0.0 ? a / b : 0.0;
 }
 
+// The lower of the foot's two joints at tick t.
+std::size_t lower_joint(const JointPositions& p, int foot) {
+  return p[kToe[foot]].y <= p[kAnkle[foot]].y ? kToe[foot] : kAnkle[foot];
+}
+
+// Each captured touch-down matched with the nearest unused solved touch-down of the same foot
+// within +-window; returns the sum of |dt| (s) and the number matched.
+std::pair<double, std::size_t> match_touchdowns(const std::vector<Step>& captured,
+                                                const std::vector<Step>& solved, double tick_hz,
+                                                double window_s) {
+  std::vector<bool> used(solved.size(), false);
+  double sum = 0.0;
+  std::size_t matched = 0;
+  for (const Step& g : captured) {
+    double best = std::numeric_limits<double>::infinity();
+    std::size_t best_i = solved.size();
+    for (std::size_t i = 0; i < solved.size(); ++i) {
+      if (used[i] || solved[i].foot != g.foot) {
+        continue;
+      }
+      const double dt =
+          std::abs(static_cast<double>(solved[i].touch_down) - static_cast<double>(g.touch_down)) /
+          tick_hz;
+      if (dt <= window_s && dt < best) {
+        best = dt;
+        best_i = i;
+      }
+    }
+    if (best_i < solved.size()) {
+      used[best_i] = true;
+      sum += best;
+      ++matched;
+    }
+  }
+  return {sum, matched};
+}
+
 }  // namespace
+
+FootContacts detect_on_floor(const std::vector<JointPositions>& body, double tick_hz,
+                             const MetricOptions& options) {
+  FootContacts on_floor;
+  const auto min_run = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::lround(options.floor_min_run_s * tick_hz)));
+  for (int foot = 0; foot < 2; ++foot) {
+    std::vector<bool>& f = on_floor[static_cast<std::size_t>(foot)];
+    f.resize(body.size());
+    for (std::size_t t = 0; t < body.size(); ++t) {
+      f[t] = std::min(body[t][kAnkle[foot]].y, body[t][kToe[foot]].y) < options.floor_height_m;
+    }
+    remove_short_runs(f, min_run, true);
+  }
+  return on_floor;
+}
+
+double foot_slide_m_s(const std::vector<JointPositions>& body, const FootContacts& on_floor,
+                      double tick_hz) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (int foot = 0; foot < 2; ++foot) {
+    const std::vector<bool>& f = on_floor[static_cast<std::size_t>(foot)];
+    for (std::size_t t = 0; t < std::min(f.size(), body.size()); ++t) {
+      if (f[t]) {
+        sum += horizontal_speed(body, t, lower_joint(body[t], foot), tick_hz);
+        ++n;
+      }
+    }
+  }
+  return safe_ratio(sum, static_cast<double>(n));
+}
 
 FootContacts detect_contacts(const std::vector<JointPositions>& body, double tick_hz,
                              const MetricOptions& options) {
@@ -273,8 +343,21 @@ ClipMetrics compute_metrics(const std::vector<JointPositions>& captured,
       fn += gt_contacts[f][t] && !sv_contacts[f][t] ? 1 : 0;
     }
   }
-  m.foot_skate_cm_s = 100.0 * safe_ratio(skate, static_cast<double>(contact_ticks));
-  m.foot_skate_captured_cm_s = 100.0 * safe_ratio(skate_gt, static_cast<double>(contact_ticks));
+  m.skate_at_captured_contact_cm_s = 100.0 * safe_ratio(skate, static_cast<double>(contact_ticks));
+  m.captured_speed_at_contact_cm_s =
+      100.0 * safe_ratio(skate_gt, static_cast<double>(contact_ticks));
+
+  const FootContacts gt_floor = detect_on_floor(gt, tick_hz, options);
+  const FootContacts sv_floor = detect_on_floor(sv, tick_hz, options);
+  m.foot_slide_captured_cm_s = 100.0 * foot_slide_m_s(gt, gt_floor, tick_hz);
+  m.foot_slide_solved_cm_s = 100.0 * foot_slide_m_s(sv, sv_floor, tick_hz);
+  const auto share = [&](const FootContacts& f) {
+    const auto count =
+        std::count(f[0].begin(), f[0].end(), true) + std::count(f[1].begin(), f[1].end(), true);
+    return static_cast<double>(count) / (2.0 * dn);
+  };
+  m.floor_share_captured = share(gt_floor);
+  m.floor_share_solved = share(sv_floor);
   m.float_cm = 100.0 * safe_ratio(floating, static_cast<double>(contact_ticks));
   m.penetration_mean_cm = 100.0 * penetration / (2.0 * dn);
   m.contact_precision = safe_ratio(static_cast<double>(tp), static_cast<double>(tp + fp));
@@ -315,6 +398,15 @@ ClipMetrics compute_metrics(const std::vector<JointPositions>& captured,
     }
   }
   m.step_latency_ms = 1000.0 * safe_ratio(latency, static_cast<double>(m.steps_matched));
+
+  const double minutes = dn / tick_hz / 60.0;
+  m.cadence_captured_spm = static_cast<double>(gt_steps.size()) / minutes;
+  m.cadence_solved_spm = static_cast<double>(sv_steps.size()) / minutes;
+  m.cadence_error_spm = std::abs(m.cadence_solved_spm - m.cadence_captured_spm);
+  const auto [touchdown_sum_s, matched] =
+      match_touchdowns(gt_steps, sv_steps, tick_hz, options.touchdown_window_s);
+  m.touchdowns_matched = matched;
+  m.touchdown_error_ms = 1000.0 * safe_ratio(touchdown_sum_s, static_cast<double>(matched));
   return m;
 }
 
@@ -325,6 +417,7 @@ ClipMetrics mean_metrics(const std::vector<ClipMetrics>& clips) {
   }
   const auto n = static_cast<double>(clips.size());
   double latency_sum = 0.0;
+  double touchdown_sum = 0.0;
   for (const ClipMetrics& c : clips) {
     m.ticks += c.ticks;
     m.mpjpe_all_cm += c.mpjpe_all_cm / n;
@@ -337,8 +430,17 @@ ClipMetrics mean_metrics(const std::vector<ClipMetrics>& clips) {
     m.mpjve_cm_s += c.mpjve_cm_s / n;
     m.jitter_solved_m_s3 += c.jitter_solved_m_s3 / n;
     m.jitter_captured_m_s3 += c.jitter_captured_m_s3 / n;
-    m.foot_skate_cm_s += c.foot_skate_cm_s / n;
-    m.foot_skate_captured_cm_s += c.foot_skate_captured_cm_s / n;
+    m.foot_slide_solved_cm_s += c.foot_slide_solved_cm_s / n;
+    m.foot_slide_captured_cm_s += c.foot_slide_captured_cm_s / n;
+    m.floor_share_solved += c.floor_share_solved / n;
+    m.floor_share_captured += c.floor_share_captured / n;
+    m.skate_at_captured_contact_cm_s += c.skate_at_captured_contact_cm_s / n;
+    m.captured_speed_at_contact_cm_s += c.captured_speed_at_contact_cm_s / n;
+    m.cadence_solved_spm += c.cadence_solved_spm / n;
+    m.cadence_captured_spm += c.cadence_captured_spm / n;
+    m.cadence_error_spm += c.cadence_error_spm / n;
+    touchdown_sum += c.touchdown_error_ms * static_cast<double>(c.touchdowns_matched);
+    m.touchdowns_matched += c.touchdowns_matched;
     m.penetration_mean_cm += c.penetration_mean_cm / n;
     m.penetration_max_cm = std::max(m.penetration_max_cm, c.penetration_max_cm);
     m.float_cm += c.float_cm / n;
@@ -353,6 +455,7 @@ ClipMetrics mean_metrics(const std::vector<ClipMetrics>& clips) {
     m.steps_matched += c.steps_matched;
   }
   m.step_latency_ms = safe_ratio(latency_sum, static_cast<double>(m.steps_matched));
+  m.touchdown_error_ms = safe_ratio(touchdown_sum, static_cast<double>(m.touchdowns_matched));
   return m;
 }
 

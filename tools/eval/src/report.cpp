@@ -13,21 +13,24 @@ struct Column {
   int decimals;
 };
 
-constexpr Column kColumns[] = {{"all", 6, 1},   {"upper", 6, 1}, {"lower", 6, 1}, {"feet", 6, 1},
-                               {"MPJVE", 6, 1}, {"jit", 6, 1},   {"jitGT", 6, 1}, {"skate", 6, 1},
-                               {"skGT", 5, 1},  {"pen", 5, 1},   {"float", 5, 1}, {"F1", 5, 2},
-                               {"steps", 7, 0}, {"width", 9, 0}, {"lat", 6, 0}};
+constexpr Column kColumns[] = {{"all", 6, 1},     {"upper", 6, 1}, {"lower", 6, 1}, {"feet", 6, 1},
+                               {"MPJVE", 6, 1},   {"jit", 6, 1},   {"jitGT", 6, 1}, {"slide", 6, 1},
+                               {"slGT", 5, 1},    {"skate", 6, 1}, {"skGT", 5, 1},  {"pen", 5, 1},
+                               {"float", 5, 1},   {"F1", 5, 2},    {"steps", 7, 0}, {"width", 9, 0},
+                               {"cadence", 7, 0}, {"td", 5, 0},    {"lat", 6, 0}};
 
 std::string row(const ClipMetrics& m) {
-  char buffer[512];
-  std::snprintf(
-      buffer, sizeof buffer,
-      "%6.1f %6.1f %6.1f %6.1f %6.1f %6.1f %6.1f %6.1f %5.1f %5.1f %5.1f %5.2f %3zu/%-3zu "
-      "%4.0f/%-4.0f %6.0f",
-      m.mpjpe_all_cm, m.mpjpe_upper_cm, m.mpjpe_lower_cm, m.mpjpe_feet_cm, m.mpjve_cm_s,
-      m.jitter_solved_m_s3, m.jitter_captured_m_s3, m.foot_skate_cm_s, m.foot_skate_captured_cm_s,
-      m.penetration_mean_cm, m.float_cm, m.contact_f1, m.steps_solved, m.steps_captured,
-      m.stance_width_solved_cm, m.stance_width_captured_cm, m.step_latency_ms);
+  char buffer[640];
+  std::snprintf(buffer, sizeof buffer,
+                "%6.1f %6.1f %6.1f %6.1f %6.1f %6.1f %6.1f %6.1f %5.1f %6.1f %5.1f %5.1f %5.1f "
+                "%5.2f %3zu/%-3zu %4.0f/%-4.0f %3.0f/%-3.0f %5.0f %6.0f",
+                m.mpjpe_all_cm, m.mpjpe_upper_cm, m.mpjpe_lower_cm, m.mpjpe_feet_cm, m.mpjve_cm_s,
+                m.jitter_solved_m_s3, m.jitter_captured_m_s3, m.foot_slide_solved_cm_s,
+                m.foot_slide_captured_cm_s, m.skate_at_captured_contact_cm_s,
+                m.captured_speed_at_contact_cm_s, m.penetration_mean_cm, m.float_cm, m.contact_f1,
+                m.steps_solved, m.steps_captured, m.stance_width_solved_cm,
+                m.stance_width_captured_cm, m.cadence_solved_spm, m.cadence_captured_spm,
+                m.touchdown_error_ms, m.step_latency_ms);
   return buffer;
 }
 
@@ -66,10 +69,13 @@ void print_table(std::ostream& out, const std::vector<ClipResult>& results, cons
     out << padded("mean", name_width) << ' ' << row(mean_metrics(all)) << '\n';
   }
   out << "all/upper/lower/feet: MPJPE cm; MPJVE cm/s; jit/jitGT: jitter m/s^3 solved/captured;\n"
-         "skate/skGT: foot skating cm/s solved/captured; pen: mean ground penetration cm; float: "
-         "cm;\n"
-         "F1: foot contact; steps solved/captured; width: mean stance width cm solved/captured; "
-         "lat: step latency ms\n";
+         "slide/slGT: foot slide cm/s, each body's feet while it has them on the floor, "
+         "solved/captured;\n"
+         "skate/skGT: cm/s, solved/captured feet while the captured foot is in contact; pen: mean "
+         "ground penetration cm; float: cm;\n"
+         "F1: foot contact; steps solved/captured; width: mean stance width cm solved/captured;\n"
+         "cadence: steps/min solved/captured; td: touch-down timing error ms; lat: step latency "
+         "ms\n";
 }
 
 nlohmann::json metrics_json(const ClipMetrics& m) {
@@ -86,8 +92,12 @@ nlohmann::json metrics_json(const ClipMetrics& m) {
           {"mpjve_cm_s", m.mpjve_cm_s},
           {"jitter_solved_m_s3", m.jitter_solved_m_s3},
           {"jitter_captured_m_s3", m.jitter_captured_m_s3},
-          {"foot_skate_cm_s", m.foot_skate_cm_s},
-          {"foot_skate_captured_cm_s", m.foot_skate_captured_cm_s},
+          {"foot_slide_solved_cm_s", m.foot_slide_solved_cm_s},
+          {"foot_slide_captured_cm_s", m.foot_slide_captured_cm_s},
+          {"floor_share_solved", m.floor_share_solved},
+          {"floor_share_captured", m.floor_share_captured},
+          {"skate_at_captured_contact_cm_s", m.skate_at_captured_contact_cm_s},
+          {"captured_speed_at_contact_cm_s", m.captured_speed_at_contact_cm_s},
           {"penetration_mean_cm", m.penetration_mean_cm},
           {"penetration_max_cm", m.penetration_max_cm},
           {"float_cm", m.float_cm},
@@ -99,7 +109,12 @@ nlohmann::json metrics_json(const ClipMetrics& m) {
           {"stance_width_solved_cm", m.stance_width_solved_cm},
           {"stance_width_captured_cm", m.stance_width_captured_cm},
           {"step_latency_ms", m.step_latency_ms},
-          {"steps_matched", m.steps_matched}};
+          {"steps_matched", m.steps_matched},
+          {"cadence_solved_spm", m.cadence_solved_spm},
+          {"cadence_captured_spm", m.cadence_captured_spm},
+          {"cadence_error_spm", m.cadence_error_spm},
+          {"touchdown_error_ms", m.touchdown_error_ms},
+          {"touchdowns_matched", m.touchdowns_matched}};
 }
 
 nlohmann::json results_json(const std::vector<ClipResult>& results, const std::string& mode,
