@@ -20,7 +20,8 @@ if(TARGET embody-eval)
   add_dependencies(eval_cli_test embody-eval)
   gtest_discover_tests(eval_cli_test DISCOVERY_TIMEOUT 60)
 
-  # Accuracy regression: a few clips, thresholds a little looser than measured (docs/accuracy.md).
+  # Accuracy regression: the held-out subject 005 in every mode and a few in-sample clips,
+  # thresholds a little looser than measured (docs/accuracy.md).
   add_executable(eval_accuracy_test accuracy_regression_test.cpp)
   target_link_libraries(eval_accuracy_test PRIVATE embody_eval_solve embody_test_support)
   target_compile_definitions(eval_accuracy_test PRIVATE
@@ -33,13 +34,18 @@ if(TARGET embody-eval)
   target_include_directories(eval_solve_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(eval_solve_test DISCOVERY_TIMEOUT 60)
 
-  # tools/eval/tune.py (the parameter search of docs/solver.md item 14), three iterations.
+  # tools/eval/tune.py (the parameter search), three iterations, with held-out scores.
   find_package(Python3 COMPONENTS Interpreter)
   if(Python3_Interpreter_FOUND)
     add_test(NAME tools.tune_search
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tune_test.py
                      $<TARGET_FILE:embody-eval>)
     set_tests_properties(tools.tune_search PROPERTIES TIMEOUT 120)
+    # The leave-one-subject-out split (tools/eval/corpus.py) and tune.py --loso on a tiny manifest.
+    add_test(NAME tools.tune_folds
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tune_folds_test.py
+                     $<TARGET_FILE:embody-eval>)
+    set_tests_properties(tools.tune_folds PROPERTIES TIMEOUT 60)
     # tools/eval/dump_report.py (the per-joint and gait-phase figures of docs/accuracy.md).
     add_test(NAME tools.dump_report
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/dump_report_test.py
