@@ -244,6 +244,7 @@ def run_fold(args, names, preset, start, rates, min_wins, iterations, fold):
     held = clip_set(args.eval, [r["path"] for r in test_rows], rates, "held-out")
     best, best_score, best_held, start_held = search(args, names, preset, start, train, held,
                                                      rates, min_wins, iterations, log)
+    print(f"fold {subject} done: {pair(best_score, best_held)}", flush=True)
     return subject, best, best_score, best_held, start_held, log.getvalue()
 
 
