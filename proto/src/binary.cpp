@@ -54,7 +54,7 @@ DecodeError check_unit_quat(const Quat& q) noexcept {
 }
 
 DecodeError check_pose(const PoseMessage& pose) noexcept {
-  if ((pose.valid_mask & ~0x07u) != 0)
+  if ((pose.valid_mask & ~unsigned{kPoseValidMaskBits}) != 0)
     return DecodeError::kOutOfRange;
   if (!std::isfinite(pose.client_time_s))
     return DecodeError::kNotFinite;
@@ -110,10 +110,12 @@ void serialize_pose(S& s, PoseMessage& p, std::uint8_t& version, std::uint8_t& t
 //   byte (80) | [u8×2 step progress if flags bit 4] | [i16×3 COM mm, i16×3 COP mm if flags bit 5]
 // flags: bits 0–1 left foot state, 2–3 right foot state, 4 step progress, 5 debug, 6–7 zero.
 
-constexpr std::uint8_t kFlagStepProgress = 1u << 4;
-constexpr std::uint8_t kFlagDebug = 1u << 5;
-constexpr std::uint8_t kFlagReserved = 0xC0;
-constexpr std::int16_t kMaxPositionMm = 32000;
+constexpr std::uint8_t kFlagStepProgress = kFrameFlagStepProgress;
+constexpr std::uint8_t kFlagDebug = kFrameFlagDebug;
+constexpr std::uint8_t kFlagReserved = kFrameFlagReserved;
+constexpr unsigned kFootMask = (1u << kFrameFootStateBits) - 1u;
+constexpr double kProgressMax = kStepProgressCodeMax;
+constexpr double kCodeCenter = kRotationCodeCenter;
 
 struct WireAvatar {
   std::uint16_t id = 0;
@@ -184,7 +186,7 @@ EncodeError to_wire(const AvatarState& a, WireAvatar& w) noexcept {
   const auto left = static_cast<unsigned>(a.feet[0]), right = static_cast<unsigned>(a.feet[1]);
   if (left > 2 || right > 2)
     return EncodeError::kInvalidValue;
-  w.flags = static_cast<std::uint8_t>(left | (right << 2));
+  w.flags = static_cast<std::uint8_t>(left | (right << kFrameFootStateBits));
   w.root_mm = {quantize_mm(a.root_position_ws.x), quantize_mm(a.root_position_ws.y),
                quantize_mm(a.root_position_ws.z)};
   for (std::size_t j = 0; j < kJointCount; ++j) {
@@ -203,7 +205,7 @@ EncodeError to_wire(const AvatarState& a, WireAvatar& w) noexcept {
       if (!finite(p))
         return EncodeError::kInvalidValue;
       const double c = p < 0.f ? 0.0 : (p > 1.f ? 1.0 : static_cast<double>(p));
-      w.progress[i] = static_cast<std::uint8_t>(floor_small(c * 255.0 + 0.5));
+      w.progress[i] = static_cast<std::uint8_t>(floor_small(c * kProgressMax + 0.5));
     }
   }
   if (a.debug) {
@@ -226,7 +228,7 @@ DecodeError from_wire(const WireAvatar& w, AvatarState& a) noexcept {
     return DecodeError::kOutOfRange;
   if (w.flags & kFlagReserved)
     return DecodeError::kOutOfRange;
-  const unsigned left = w.flags & 3u, right = (w.flags >> 2) & 3u;
+  const unsigned left = w.flags & kFootMask, right = (w.flags >> kFrameFootStateBits) & kFootMask;
   if (left > 2 || right > 2)
     return DecodeError::kOutOfRange;
   for (auto v : w.root_mm) {
@@ -245,8 +247,8 @@ DecodeError from_wire(const WireAvatar& w, AvatarState& a) noexcept {
   }
   a.step_progress.reset();
   if (w.flags & kFlagStepProgress) {
-    a.step_progress = std::array<float, 2>{static_cast<float>(w.progress[0] / 255.0),
-                                           static_cast<float>(w.progress[1] / 255.0)};
+    a.step_progress = std::array<float, 2>{static_cast<float>(w.progress[0] / kProgressMax),
+                                           static_cast<float>(w.progress[1] / kProgressMax)};
   }
   a.debug.reset();
   if (w.flags & kFlagDebug) {
@@ -286,7 +288,7 @@ std::uint32_t quantize_rotation(const Quat& q) noexcept {
       largest = i;
   }
   const double sign = c[largest] < 0.0 ? -1.0 : 1.0;
-  constexpr double kScale = 255.0 / kSqrtHalf;
+  constexpr double kScale = kCodeCenter / kSqrtHalf;
   const double k = kScale / norm;
   std::uint32_t code = largest << (3 * kRotationComponentBits);
   unsigned shift = 2 * kRotationComponentBits;
@@ -296,10 +298,10 @@ std::uint32_t quantize_rotation(const Quat& q) noexcept {
     const double y = sign * c[i] * k + 0.5;
     double v = floor_small(y);
     if (y - v < 1e-9 || y - v > 1.0 - 1e-9) {  // near a rounding edge: the rule, literally
-      const double scaled = sign * (c[i] / norm) * 255.0 / kSqrtHalf;
+      const double scaled = sign * (c[i] / norm) * kCodeCenter / kSqrtHalf;
       v = floor_small(scaled + 0.5);
     }
-    v += 255.0;
+    v += kCodeCenter;
     if (v < 0.0)
       v = 0.0;
     if (v > static_cast<double>(kRotationCodeMax))
@@ -311,7 +313,8 @@ std::uint32_t quantize_rotation(const Quat& q) noexcept {
 }
 
 DecodeError dequantize_rotation(std::uint32_t code, Quat& out) noexcept {
-  const std::uint32_t largest = (code >> (3 * kRotationComponentBits)) & 3u;
+  const std::uint32_t largest =
+      (code >> (3 * kRotationComponentBits)) & ((1u << kRotationIndexBits) - 1u);
   double c[4] = {0, 0, 0, 0};
   unsigned shift = 2 * kRotationComponentBits;
   double sum = 0.0;
@@ -322,7 +325,7 @@ DecodeError dequantize_rotation(std::uint32_t code, Quat& out) noexcept {
     shift -= kRotationComponentBits;
     if (v > kRotationCodeMax)
       return DecodeError::kOutOfRange;
-    c[i] = (static_cast<double>(v) - 255.0) * kSqrtHalf / 255.0;
+    c[i] = (static_cast<double>(v) - kCodeCenter) * kSqrtHalf / kCodeCenter;
     sum = sum + c[i] * c[i];
   }
   if (sum > 1.0)

@@ -2,6 +2,7 @@
 // DecodeError. Encoding: one serialize() per message over a writer that either counts (measure)
 // or writes into the caller's buffer, so measure_text() is exact by construction. Numbers are
 // written with std::to_chars (shortest round-trip form), keys in a fixed order.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -579,22 +580,8 @@ DecodeError read_welcome(const json& j, WelcomeMessage& m) {
 
 enum class Direction { kClientToServer, kServerToClient };
 
-// Every type of this version, and which direction may carry it.
-struct TypeEntry {
-  std::string_view name;
-  Direction direction;
-};
-constexpr TypeEntry kTypes[] = {
-    {"join", Direction::kClientToServer},          {"calibrate", Direction::kClientToServer},
-    {"leave", Direction::kClientToServer},         {"pose", Direction::kClientToServer},
-    {"ping", Direction::kClientToServer},          {"welcome", Direction::kServerToClient},
-    {"avatar_joined", Direction::kServerToClient}, {"avatar_updated", Direction::kServerToClient},
-    {"avatar_left", Direction::kServerToClient},   {"error", Direction::kServerToClient},
-    {"pong", Direction::kServerToClient},
-};
-
 // Parses and classifies: kBadJson, kMissingField/kWrongFieldType for "type", kUnknownType,
-// kUnexpectedType.
+// kUnexpectedType. The types of each direction are wire.h's kClientTextTypes / kServerTextTypes.
 DecodeError parse_envelope(std::string_view text, std::size_t limit, Direction direction, json& doc,
                            std::string& type) {
   if (text.size() > limit)
@@ -603,12 +590,14 @@ DecodeError parse_envelope(std::string_view text, std::size_t limit, Direction d
   if (doc.is_discarded() || !doc.is_object())
     return DecodeError::kBadJson;
   EMBODY_TRY(get_string(doc, "type", type));
-  for (const auto& t : kTypes) {
-    if (t.name == type) {
-      return t.direction == direction ? DecodeError::kNone : DecodeError::kUnexpectedType;
-    }
-  }
-  return DecodeError::kUnknownType;
+  const auto is = [&type](const auto& types) {
+    return std::find(types.begin(), types.end(), type) != types.end();
+  };
+  const bool client = is(kClientTextTypes), server = is(kServerTextTypes);
+  if (!client && !server)
+    return DecodeError::kUnknownType;
+  return client == (direction == Direction::kClientToServer) ? DecodeError::kNone
+                                                             : DecodeError::kUnexpectedType;
 }
 
 }  // namespace

@@ -13,15 +13,15 @@ from typing import Any
 
 from .token import is_identifier
 from .wire import (
-    DEVICE_NAMES, ERROR_CODES, JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS, MAX_AVATARS_PER_FRAME,
+    CLIENT_TEXT_TYPES, DEVICE_NAMES, ERROR_CODES, JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS, MAX_AVATARS_PER_FRAME,
     MAX_CLIENT_MESSAGE_BYTES, MAX_ERROR_MESSAGE_BYTES, MAX_HEIGHT_M, MAX_MASS_KG, MAX_NAME_BYTES,
     MAX_POSITION_ABS_M, MAX_REST_OFFSET_ABS_M, MAX_SERVER_MESSAGE_BYTES, MAX_TICK_RATE_HZ,
     MAX_TOKEN_BYTES, MIN_HEIGHT_M, MIN_MASS_KG, MIN_TICK_RATE_HZ, PROTOCOL_VERSION,
-    UNIT_QUATERNION_TOLERANCE, DecodeError,
+    SERVER_TEXT_TYPES, SEXES, UNIT_QUATERNION_TOLERANCE, DecodeError,
 )
 
-CLIENT_TYPES = ("join", "calibrate", "leave", "pose", "ping")
-SERVER_TYPES = ("welcome", "avatar_joined", "avatar_updated", "avatar_left", "error", "pong")
+CLIENT_TYPES = CLIENT_TEXT_TYPES
+SERVER_TYPES = SERVER_TEXT_TYPES
 
 
 def _is_number(v: Any) -> bool:
@@ -89,7 +89,7 @@ def _vec3(o: dict, key: str, limit: float) -> list:
 
 
 def _sex(s: str) -> str:
-    if s not in ("female", "male"):
+    if s not in SEXES:
         raise DecodeError("out_of_range")
     return s
 

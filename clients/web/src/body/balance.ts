@@ -1,31 +1,27 @@
 // What the debug overlay draws (the paper's Fig. 3): the centre of mass (COM), its projection on
 // the ground Q, and the centre of pressure (COP, the midpoint of the two feet on the ground).
 // The server's frame may carry COM and COP (the debug flag); when it does not, the viewer estimates
-// them from the joint positions with de Leva's (1996) segment masses, the same table the solver
-// uses (female trunk from its three parts, normalised by the total).
+// them from the joint positions with de Leva's (1996) segment masses, the solver's table
+// (./segment_masses.ts, generated from proto/spec/segment_masses.json; female trunk from its three
+// parts, normalised by the total).
 import { Vector3 } from 'three';
 import { J } from './joints';
+import { SEGMENT_MASS_FRACTION } from './segment_masses';
 import type { Sex, Vec3 } from './types';
 import type { WorldPose } from './skeleton';
-
-// Percent of body mass per segment.
-const MASS = {
-  male: { head: 6.94, upperTrunk: 15.96, middleTrunk: 16.33, lowerTrunk: 11.17, upperArm: 2.71, forearm: 1.62, hand: 0.61, thigh: 14.16, shank: 4.33, foot: 1.37 },
-  female: { head: 6.68, upperTrunk: 15.45, middleTrunk: 14.65, lowerTrunk: 12.47, upperArm: 2.55, forearm: 1.38, hand: 0.56, thigh: 14.78, shank: 4.81, foot: 1.29 },
-} as const;
 
 const a = new Vector3();
 
 /** Mass-weighted mean of segment midpoints (world space). */
 export function estimateCom(w: WorldPose, sex: Sex): Vec3 {
-  const m = MASS[sex];
+  const m = SEGMENT_MASS_FRACTION[sex];
   const p = w.positions;
   const acc = new Vector3();
   let total = 0;
-  const seg = (i: number, j: number, pct: number) => {
+  const seg = (i: number, j: number, fraction: number) => {
     a.addVectors(p[i], p[j]).multiplyScalar(0.5);
-    acc.addScaledVector(a, pct);
-    total += pct;
+    acc.addScaledVector(a, fraction);
+    total += fraction;
   };
   seg(J.head, J.head, m.head);
   seg(J.upperChest, J.neck, m.upperTrunk);

@@ -4,14 +4,16 @@
 import type { PoseMessage, Quat, Vec3 } from './binary';
 import { isIdentifier } from './token';
 import {
-  DEVICE_NAMES, ERROR_CODES, JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS, MAX_AVATARS_PER_FRAME,
-  MAX_CLIENT_MESSAGE_BYTES, MAX_ERROR_MESSAGE_BYTES, MAX_HEIGHT_M, MAX_MASS_KG, MAX_NAME_BYTES,
+  CLIENT_TEXT_TYPES, DEVICE_NAMES, ERROR_CODES, JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS,
+  MAX_AVATARS_PER_FRAME, MAX_CLIENT_MESSAGE_BYTES, MAX_ERROR_MESSAGE_BYTES, MAX_HEIGHT_M,
+  MAX_MASS_KG, MAX_NAME_BYTES,
   MAX_POSITION_ABS_M, MAX_REST_OFFSET_ABS_M, MAX_SERVER_MESSAGE_BYTES, MAX_TICK_RATE_HZ,
   MAX_TOKEN_BYTES, MIN_HEIGHT_M, MIN_MASS_KG, MIN_TICK_RATE_HZ, PROTOCOL_VERSION,
-  UNIT_QUATERNION_TOLERANCE, type DecodeError, type ErrorCode, type Result,
+  SERVER_TEXT_TYPES, SEXES, UNIT_QUATERNION_TOLERANCE, type DecodeError, type ErrorCode,
+  type Result,
 } from './wire';
 
-export type Sex = 'female' | 'male';
+export type Sex = (typeof SEXES)[number];
 export interface BodyProfile { sex: Sex; mass_kg: number; height_m?: number }
 export interface JoinMessage {
   type: 'join'; version: number; room: string; name: string; token?: string;
@@ -43,8 +45,8 @@ export interface PongMessage { type: 'pong'; t: number; server_t: number }
 export type ServerMessage = WelcomeMessage | AvatarJoinedMessage | AvatarUpdatedMessage
   | AvatarLeftMessage | ErrorMessage | PongMessage;
 
-const CLIENT_TYPES = ['join', 'calibrate', 'leave', 'pose', 'ping'];
-const SERVER_TYPES = ['welcome', 'avatar_joined', 'avatar_updated', 'avatar_left', 'error', 'pong'];
+const CLIENT_TYPES: readonly string[] = CLIENT_TEXT_TYPES;
+const SERVER_TYPES: readonly string[] = SERVER_TEXT_TYPES;
 
 type Json = unknown;
 type Obj = Record<string, Json>;
@@ -117,7 +119,7 @@ function vec3(o: Obj, key: string, limit: number): Vec3 {
 }
 
 function sex(s: string): Sex {
-  if (s !== 'female' && s !== 'male') refuse('out_of_range');
+  if (!(SEXES as readonly string[]).includes(s)) refuse('out_of_range');
   return s as Sex;
 }
 
@@ -264,8 +266,8 @@ function clientBody(type: string, o: Obj): ClientMessage {
   }
 }
 
-function decode<T>(input: string | Uint8Array, limit: number, mine: string[], theirs: string[],
-  body: (type: string, o: Obj) => T): Result<T> {
+function decode<T>(input: string | Uint8Array, limit: number, mine: readonly string[],
+  theirs: readonly string[], body: (type: string, o: Obj) => T): Result<T> {
   try {
     let text: string;
     if (typeof input === 'string') {
