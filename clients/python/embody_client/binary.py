@@ -1,26 +1,34 @@
 """Binary codecs: client -> server pose (type 1), server -> client frame (type 2).
 
-Byte-for-byte the same as proto/src/binary.cpp. Decoded values are plain dicts in the shapes of
-the golden vectors: a pose looks like its JSON form; a frame is
-``{"type": "frame", "tick", "t", "avatars": [{"id", "last_seq", "root", "rotations", "feet",
-["step_progress"], ["com", "cop"]}]}``.
+Byte-for-byte the same as proto/src/binary.cpp. As in C++, each layout has one serialize function
+over a raw "wire" record that serves writing, reading and measuring (``stream.py``), so encode and
+decode cannot drift apart; converting between the wire record and the public message does the
+quantisation and validation. Decoded values are plain dicts in the shapes of the golden vectors: a
+pose looks like its JSON form; a frame is ``{"type": "frame", "tick", "t", "avatars": [{"id",
+"last_seq", "root", "rotations", "feet", ["step_progress"], ["com", "cop"]}]}``.
 """
 
 from __future__ import annotations
 
 import math
-import struct
+from dataclasses import dataclass, field
 from typing import Any
 
+from .stream import Measurer, Reader, Writer
 from .wire import (
-    AVATAR_BASE_BYTES, BINARY_FRAME, BINARY_POSE, DEVICE_NAMES, FRAME_HEADER_BYTES, JOINT_COUNT,
-    MAX_AVATARS_PER_FRAME, MAX_CLIENT_MESSAGE_BYTES, MAX_POSITION_ABS_M, MAX_SERVER_MESSAGE_BYTES,
-    POSE_BINARY_BYTES, PROTOCOL_VERSION, ROTATION_BITS, UNIT_QUATERNION_TOLERANCE, DecodeError,
+    AVATAR_BASE_BYTES, BINARY_FRAME, BINARY_POSE, DEVICE_NAMES, FRAME_FLAG_DEBUG,
+    FRAME_FLAG_RESERVED, FRAME_FLAG_STEP_PROGRESS, FRAME_FOOT_STATE_BITS, FRAME_HEADER_BYTES,
+    JOINT_COUNT, MAX_AVATARS_PER_FRAME, MAX_CLIENT_MESSAGE_BYTES, MAX_POSITION_ABS_M,
+    MAX_POSITION_MM, MAX_SERVER_MESSAGE_BYTES, POSE_BINARY_BYTES, POSE_VALID_MASK_BITS,
+    PROTOCOL_VERSION, ROTATION_BITS, ROTATION_CODE_CENTER, ROTATION_CODE_MAX,
+    ROTATION_COMPONENT_BITS, ROTATION_INDEX_BITS, STEP_PROGRESS_CODE_MAX,
+    UNIT_QUATERNION_TOLERANCE, DecodeError,
 )
 
 SQRT_HALF = 0.7071067811865476
-CODE_MAX = 510
-MAX_MM = 32000
+CODE_CENTER = float(ROTATION_CODE_CENTER)
+FOOT_MASK = (1 << FRAME_FOOT_STATE_BITS) - 1
+DEVICE_FLOATS = 7  # f32 position x y z, then f32 orientation x y z w
 
 
 def peek_binary_type(data: bytes) -> int:
@@ -48,7 +56,33 @@ def _check_unit_quat(q) -> None:
         raise DecodeError("non_unit_quaternion")
 
 
-# ---- Pose ----
+# ---- Pose: type 1, 100 bytes ----
+# 0 u8 version | 1 u8 type | 2 u8 valid_mask | 3 u8 reserved (0) | 4 u32 seq | 8 f64 client time
+# 16 + 28*i: device i (hmd, left, right): f32 px py pz, f32 qx qy qz qw
+
+@dataclass
+class _WirePose:
+    version: int = 0
+    type: int = 0
+    mask: int = 0
+    reserved: int = 0
+    seq: int = 0
+    t: float = 0.0
+    devices: list[list[float]] = field(
+        default_factory=lambda: [[0.0] * DEVICE_FLOATS for _ in DEVICE_NAMES])
+
+
+def _serialize_pose(s, w: _WirePose) -> None:
+    w.version = s.u8(w.version)
+    w.type = s.u8(w.type)
+    w.mask = s.u8(w.mask)
+    w.reserved = s.u8(w.reserved)
+    w.seq = s.u32(w.seq)
+    w.t = s.f64(w.t)
+    for d in w.devices:
+        for k in range(DEVICE_FLOATS):
+            d[k] = s.f32(d[k])
+
 
 def decode_pose_binary(data: bytes) -> dict[str, Any]:
     if len(data) > MAX_CLIENT_MESSAGE_BYTES:
@@ -59,19 +93,22 @@ def decode_pose_binary(data: bytes) -> dict[str, Any]:
         raise DecodeError("truncated")
     if len(data) > POSE_BINARY_BYTES:
         raise DecodeError("trailing_bytes")
-    mask, reserved, seq, t = struct.unpack_from("<BBId", data, 2)
-    if reserved != 0 or mask & ~0x07:
+    w = _WirePose()
+    s = Reader(data)
+    _serialize_pose(s, w)
+    if s.error:
+        raise DecodeError(s.error)
+    if w.reserved != 0 or w.mask & ~POSE_VALID_MASK_BITS:
         raise DecodeError("out_of_range")
-    if not math.isfinite(t):
+    if not math.isfinite(w.t):
         raise DecodeError("not_finite")
-    if t < 0:
+    if w.t < 0:
         raise DecodeError("out_of_range")
-    pose: dict[str, Any] = {"type": "pose", "seq": seq, "t": t}
+    pose: dict[str, Any] = {"type": "pose", "seq": w.seq, "t": w.t}
     for i, name in enumerate(DEVICE_NAMES):
-        if not (mask >> i) & 1:
+        if not (w.mask >> i) & 1:
             continue
-        values = struct.unpack_from("<7f", data, 16 + 28 * i)
-        p, q = list(values[:3]), list(values[3:])
+        p, q = w.devices[i][:3], w.devices[i][3:]
         _check_position(p)
         _check_unit_quat(q)
         pose[name] = {"p": p, "q": q}
@@ -83,21 +120,22 @@ def encode_pose_binary(pose: dict[str, Any]) -> bytes:
     t = float(pose["t"])
     if not math.isfinite(t) or t < 0:
         raise ValueError("t")
-    mask = 0
-    devices = b""
+    w = _WirePose(version=PROTOCOL_VERSION, type=BINARY_POSE, seq=pose["seq"], t=t)
     for i, name in enumerate(DEVICE_NAMES):
         d = pose.get(name)
-        if d is None:
-            devices += struct.pack("<7f", 0, 0, 0, 0, 0, 0, 1)
+        if d is None:  # sent as zero position and identity orientation (as in C++)
+            w.devices[i][DEVICE_FLOATS - 1] = 1.0
             continue
         try:
             _check_position(d["p"])
             _check_unit_quat(d["q"])
         except DecodeError as e:
             raise ValueError(f"{name}: {e.code}") from None
-        mask |= 1 << i
-        devices += struct.pack("<7f", *d["p"], *d["q"])
-    return struct.pack("<BBBBId", PROTOCOL_VERSION, BINARY_POSE, mask, 0, pose["seq"], t) + devices
+        w.mask |= 1 << i
+        w.devices[i] = [*d["p"], *d["q"]]
+    s = Writer()
+    _serialize_pose(s, w)
+    return bytes(s.out)
 
 
 # ---- Rotations: smallest three ----
@@ -111,31 +149,31 @@ def quantize_rotation(q) -> int:
         if abs(c[i]) > abs(c[largest]):
             largest = i
     sign = -1.0 if c[largest] < 0 else 1.0
-    code = largest << 27
-    shift = 18
+    code = largest << (3 * ROTATION_COMPONENT_BITS)
+    shift = 2 * ROTATION_COMPONENT_BITS
     for i in range(4):
         if i == largest:
             continue
-        scaled = sign * c[i] * 255.0 / SQRT_HALF
-        v = min(CODE_MAX, max(0, math.floor(scaled + 0.5) + 255))
+        scaled = sign * c[i] * CODE_CENTER / SQRT_HALF
+        v = min(ROTATION_CODE_MAX, max(0, math.floor(scaled + 0.5) + ROTATION_CODE_CENTER))
         code |= v << shift
-        shift -= 9
+        shift -= ROTATION_COMPONENT_BITS
     return code
 
 
 def dequantize_rotation(code: int) -> list[float]:
-    largest = (code >> 27) & 3
+    largest = (code >> (3 * ROTATION_COMPONENT_BITS)) & ((1 << ROTATION_INDEX_BITS) - 1)
     c = [0.0, 0.0, 0.0, 0.0]
-    shift = 18
+    shift = 2 * ROTATION_COMPONENT_BITS
     total = 0.0
     for i in range(4):
         if i == largest:
             continue
-        v = (code >> shift) & 511
-        shift -= 9
-        if v > CODE_MAX:
+        v = (code >> shift) & ((1 << ROTATION_COMPONENT_BITS) - 1)
+        shift -= ROTATION_COMPONENT_BITS
+        if v > ROTATION_CODE_MAX:
             raise DecodeError("out_of_range")
-        c[i] = (v - 255.0) * SQRT_HALF / 255.0
+        c[i] = (v - CODE_CENTER) * SQRT_HALF / CODE_CENTER
         total = total + c[i] * c[i]
     if total > 1.0:
         raise DecodeError("non_unit_quaternion")
@@ -143,10 +181,110 @@ def dequantize_rotation(code: int) -> list[float]:
     return c
 
 
-# ---- Frame ----
+# ---- Frame: type 2 ----
+# Header (16): u8 version | u8 type | u16 avatar count | u32 tick | f64 server time
+# Avatar: u16 id | u32 last seq | u8 flags | i16 x3 root mm | 22 x 29-bit rotations, padded to a
+#   byte (80) | [u8 x2 step progress if flags bit 4] | [i16 x3 COM mm, i16 x3 COP mm if flags bit 5]
+# flags: bits 0-1 left foot state, 2-3 right foot state, 4 step progress, 5 debug, 6-7 zero.
+
+@dataclass
+class _WireFrameHeader:
+    version: int = 0
+    type: int = 0
+    count: int = 0
+    tick: int = 0
+    t: float = 0.0
+
+
+def _serialize_frame_header(s, h: _WireFrameHeader) -> None:
+    h.version = s.u8(h.version)
+    h.type = s.u8(h.type)
+    h.count = s.u16(h.count)
+    h.tick = s.u32(h.tick)
+    h.t = s.f64(h.t)
+
+
+@dataclass
+class _WireAvatar:
+    id: int = 0
+    last_seq: int = 0
+    flags: int = 0
+    root_mm: list[int] = field(default_factory=lambda: [0, 0, 0])
+    rotations: list[int] = field(default_factory=lambda: [0] * JOINT_COUNT)
+    progress: list[int] = field(default_factory=lambda: [0, 0])
+    debug_mm: list[int] = field(default_factory=lambda: [0] * 6)  # COM x y z, COP x y z
+
+
+def _serialize_avatar(s, a: _WireAvatar) -> None:
+    a.id = s.u16(a.id)
+    a.last_seq = s.u32(a.last_seq)
+    a.flags = s.u8(a.flags)
+    for i in range(3):
+        a.root_mm[i] = s.i16(a.root_mm[i])
+    for j in range(JOINT_COUNT):
+        a.rotations[j] = s.bits(a.rotations[j], ROTATION_BITS)
+    s.align()
+    if a.flags & FRAME_FLAG_STEP_PROGRESS:
+        for i in range(2):
+            a.progress[i] = s.u8(a.progress[i])
+    if a.flags & FRAME_FLAG_DEBUG:
+        for i in range(6):
+            a.debug_mm[i] = s.i16(a.debug_mm[i])
+
+
+def _optional_flags(a: dict[str, Any]) -> int:
+    """The flags that say which optional parts of an avatar follow its rotations."""
+    return ((FRAME_FLAG_STEP_PROGRESS if "step_progress" in a else 0)
+            | (FRAME_FLAG_DEBUG if "com" in a else 0))
+
 
 def measure_avatar(a: dict[str, Any]) -> int:
-    return AVATAR_BASE_BYTES + (2 if "step_progress" in a else 0) + (12 if "com" in a else 0)
+    s = Measurer()
+    _serialize_avatar(s, _WireAvatar(flags=_optional_flags(a)))
+    return s.size
+
+
+def _mm(x: float) -> int:
+    if not math.isfinite(x) or abs(x) > MAX_POSITION_ABS_M:
+        raise ValueError("position")
+    return math.floor(x * 1000.0 + 0.5)
+
+
+def _to_wire(a: dict[str, Any]) -> _WireAvatar:
+    feet = a["feet"][0] | (a["feet"][1] << FRAME_FOOT_STATE_BITS)
+    w = _WireAvatar(id=a["id"], last_seq=a["last_seq"], flags=feet | _optional_flags(a),
+                    root_mm=[_mm(c) for c in a["root"]],
+                    rotations=[quantize_rotation(q) for q in a["rotations"]])
+    if "step_progress" in a:
+        w.progress = [math.floor(min(1.0, max(0.0, p)) * STEP_PROGRESS_CODE_MAX + 0.5)
+                      for p in a["step_progress"]]
+    if "com" in a:
+        w.debug_mm = [_mm(c) for c in [*a["com"], *a["cop"]]]
+    return w
+
+
+def _check_mm(values) -> None:
+    if any(c > MAX_POSITION_MM or c < -MAX_POSITION_MM for c in values):
+        raise DecodeError("out_of_range")
+
+
+def _from_wire(w: _WireAvatar) -> dict[str, Any]:
+    """Same check order as the C++ decoder (from_wire)."""
+    left, right = w.flags & FOOT_MASK, (w.flags >> FRAME_FOOT_STATE_BITS) & FOOT_MASK
+    if w.id == 0 or w.flags & FRAME_FLAG_RESERVED or left > 2 or right > 2:
+        raise DecodeError("out_of_range")
+    _check_mm(w.root_mm)
+    a: dict[str, Any] = {
+        "id": w.id, "last_seq": w.last_seq, "root": [c / 1000.0 for c in w.root_mm],
+        "rotations": [dequantize_rotation(code) for code in w.rotations], "feet": [left, right],
+    }
+    if w.flags & FRAME_FLAG_STEP_PROGRESS:
+        a["step_progress"] = [p / float(STEP_PROGRESS_CODE_MAX) for p in w.progress]
+    if w.flags & FRAME_FLAG_DEBUG:
+        _check_mm(w.debug_mm)
+        a["com"] = [c / 1000.0 for c in w.debug_mm[:3]]
+        a["cop"] = [c / 1000.0 for c in w.debug_mm[3:]]
+    return a
 
 
 def decode_frame(data: bytes) -> dict[str, Any]:
@@ -156,65 +294,26 @@ def decode_frame(data: bytes) -> dict[str, Any]:
         raise DecodeError("unexpected_type")
     if len(data) < FRAME_HEADER_BYTES:
         raise DecodeError("truncated")
-    count, tick, t = struct.unpack_from("<HId", data, 2)
-    if not math.isfinite(t):
+    s = Reader(data)
+    h = _WireFrameHeader()
+    _serialize_frame_header(s, h)
+    if not math.isfinite(h.t):
         raise DecodeError("not_finite")
-    if t < 0 or count > MAX_AVATARS_PER_FRAME:
+    if h.t < 0 or h.count > MAX_AVATARS_PER_FRAME:
         raise DecodeError("out_of_range")
-    if len(data) - FRAME_HEADER_BYTES < count * AVATAR_BASE_BYTES:
+    # Each avatar needs at least AVATAR_BASE_BYTES: refuse early instead of allocating for a lie.
+    if s.remaining < h.count * AVATAR_BASE_BYTES:
         raise DecodeError("truncated")
-    pos = FRAME_HEADER_BYTES
     avatars = []
-
-    def need(n: int) -> None:
-        if pos + n > len(data):
-            raise DecodeError("truncated")
-
-    for _ in range(count):
-        need(13 + 80)
-        avatar_id, last_seq, flags, *root = struct.unpack_from("<HIB3h", data, pos)
-        pos += 13
-        bits = int.from_bytes(data[pos:pos + 80], "little")
-        pos += 80
-        codes = [(bits >> (j * ROTATION_BITS)) & ((1 << ROTATION_BITS) - 1)
-                 for j in range(JOINT_COUNT)]
-        if bits >> (JOINT_COUNT * ROTATION_BITS):
-            raise DecodeError("out_of_range")  # padding bits must be zero
-        progress = debug = None
-        if flags & 0x10:
-            need(2)
-            progress = struct.unpack_from("<2B", data, pos)
-            pos += 2
-        if flags & 0x20:
-            need(12)
-            debug = struct.unpack_from("<6h", data, pos)
-            pos += 12
-        left, right = flags & 3, (flags >> 2) & 3
-        if avatar_id == 0 or flags & 0xC0 or left > 2 or right > 2:
-            raise DecodeError("out_of_range")
-        if any(c > MAX_MM or c < -MAX_MM for c in root):
-            raise DecodeError("out_of_range")
-        a: dict[str, Any] = {
-            "id": avatar_id, "last_seq": last_seq, "root": [c / 1000.0 for c in root],
-            "rotations": [dequantize_rotation(code) for code in codes], "feet": [left, right],
-        }
-        if progress is not None:
-            a["step_progress"] = [progress[0] / 255.0, progress[1] / 255.0]
-        if debug is not None:
-            if any(c > MAX_MM or c < -MAX_MM for c in debug):
-                raise DecodeError("out_of_range")
-            a["com"] = [c / 1000.0 for c in debug[:3]]
-            a["cop"] = [c / 1000.0 for c in debug[3:]]
-        avatars.append(a)
-    if pos != len(data):
+    for _ in range(h.count):
+        w = _WireAvatar()
+        _serialize_avatar(s, w)
+        if s.error:
+            raise DecodeError(s.error)
+        avatars.append(_from_wire(w))
+    if s.remaining != 0:
         raise DecodeError("trailing_bytes")
-    return {"type": "frame", "tick": tick, "t": t, "avatars": avatars}
-
-
-def _mm(x: float) -> int:
-    if not math.isfinite(x) or abs(x) > MAX_POSITION_ABS_M:
-        raise ValueError("position")
-    return math.floor(x * 1000.0 + 0.5)
+    return {"type": "frame", "tick": h.tick, "t": h.t, "avatars": avatars}
 
 
 def encode_frame(frame: dict[str, Any]) -> bytes:
@@ -222,21 +321,9 @@ def encode_frame(frame: dict[str, Any]) -> bytes:
     avatars = frame["avatars"]
     if len(avatars) > MAX_AVATARS_PER_FRAME:
         raise ValueError("too many avatars")
-    out = bytearray(struct.pack("<BBHId", PROTOCOL_VERSION, BINARY_FRAME, len(avatars),
-                                frame["tick"], frame["t"]))
+    s = Writer()
+    _serialize_frame_header(s, _WireFrameHeader(PROTOCOL_VERSION, BINARY_FRAME, len(avatars),
+                                                frame["tick"], frame["t"]))
     for a in avatars:
-        flags = a["feet"][0] | (a["feet"][1] << 2)
-        if "step_progress" in a:
-            flags |= 0x10
-        if "com" in a:
-            flags |= 0x20
-        out += struct.pack("<HIB3h", a["id"], a["last_seq"], flags, *(_mm(c) for c in a["root"]))
-        bits = 0
-        for j, q in enumerate(a["rotations"]):
-            bits |= quantize_rotation(q) << (j * ROTATION_BITS)
-        out += bits.to_bytes(80, "little")
-        if "step_progress" in a:
-            out += bytes(math.floor(min(1.0, max(0.0, p)) * 255.0 + 0.5) for p in a["step_progress"])
-        if "com" in a:
-            out += struct.pack("<6h", *(_mm(c) for c in [*a["com"], *a["cop"]]))
-    return bytes(out)
+        _serialize_avatar(s, _to_wire(a))
+    return bytes(s.out)

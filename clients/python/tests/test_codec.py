@@ -8,7 +8,7 @@ import pytest
 from embody_client import (
     AVATAR_BASE_BYTES, DecodeError, base64url_decode, base64url_encode, decode_client_text,
     decode_frame, decode_pose_binary, decode_server_text, dequantize_rotation, encode_frame,
-    encode_pose_binary, encode_text, make_join, make_join_token, parse_join_token,
+    encode_pose_binary, encode_text, make_join, make_join_token, measure_avatar, parse_join_token,
     quantize_rotation,
 )
 
@@ -53,6 +53,21 @@ def test_rotation_quantisation_stays_within_the_documented_bound():
     worst = max(angle_deg(q, dequantize_rotation(quantize_rotation(q)))
                 for q in (random_quat(rng) for _ in range(20000)))
     assert worst < 0.56
+
+
+def test_each_avatar_measures_as_the_bytes_it_encodes_to_and_decodes_its_optional_parts():
+    base = {"id": 2, "last_seq": 4, "root": [0, 1, 0], "rotations": [[0, 0, 0, 1]] * 22,
+            "feet": [2, 1]}
+    variants = [base, {**base, "step_progress": [0.5, 1.0]},
+                {**base, "com": [0.1, 0.9, 0], "cop": [0, 0, 0.2]},
+                {**base, "step_progress": [0.0, 0.25], "com": [0.1, 0.9, 0], "cop": [0, 0, 0.2]}]
+    data = encode_frame({"type": "frame", "tick": 7, "t": 2.0, "avatars": variants})
+    assert [measure_avatar(a) for a in variants] == [AVATAR_BASE_BYTES + n for n in (0, 2, 12, 14)]
+    assert len(data) == 16 + sum(measure_avatar(a) for a in variants)
+    back = decode_frame(data)["avatars"]
+    assert [a["feet"] for a in back] == [[2, 1]] * 4
+    assert [a.get("step_progress") for a in back] == [None, [128 / 255, 1.0], None, [0.0, 64 / 255]]
+    assert [a.get("com") for a in back] == [None, None, [0.1, 0.9, 0.0], [0.1, 0.9, 0.0]]
 
 
 def test_every_truncation_of_a_frame_is_refused():

@@ -3,7 +3,7 @@ import { describe, expect, it } from 'vitest';
 import {
   AVATAR_BASE_BYTES, base64urlDecode, base64urlEncode, closeIsRetryable, CloseCode,
   decodeClientText, decodeFrame, decodePoseBinary, decodeServerText, dequantizeRotation,
-  encodeFrame, encodePoseBinary, encodeText, formatJoinToken, makeJoin, parseJoinToken,
+  encodeFrame, encodePoseBinary, encodeText, formatJoinToken, makeJoin, measureAvatar, parseJoinToken,
   quantizeRotation, type AvatarState, type PoseMessage, type Quat,
 } from '../../src/proto';
 
@@ -69,6 +69,31 @@ describe('frame', () => {
       worst = Math.max(worst, angleDeg(q, r.value));
     }
     expect(worst).toBeLessThan(0.56);
+  });
+
+  it('measures each avatar as the bytes it encodes to, and decodes every optional part back', () => {
+    const base: AvatarState = {
+      id: 2, last_seq: 4, root: [0, 1, 0], rotations: Array.from({ length: 22 }, () => [0, 0, 0, 1] as Quat),
+      feet: [2, 1],
+    };
+    const variants: AvatarState[] = [
+      base,
+      { ...base, step_progress: [0.5, 1] },
+      { ...base, com: [0.1, 0.9, 0], cop: [0, 0, 0.2] },
+      { ...base, step_progress: [0, 0.25], com: [0.1, 0.9, 0], cop: [0, 0, 0.2] },
+    ];
+    const bytes = encodeFrame({ type: 'frame', tick: 7, t: 2, avatars: variants });
+    expect(bytes.length).toBe(16 + variants.reduce((n, a) => n + measureAvatar(a), 0));
+    expect(variants.map(measureAvatar)).toEqual([AVATAR_BASE_BYTES, AVATAR_BASE_BYTES + 2,
+      AVATAR_BASE_BYTES + 12, AVATAR_BASE_BYTES + 14]);
+    const r = decodeFrame(bytes);
+    if (!r.ok) throw new Error(r.error);
+    expect(r.value.avatars.map((a) => [a.feet, a.step_progress, a.com])).toEqual([
+      [[2, 1], undefined, undefined],
+      [[2, 1], [128 / 255, 1], undefined],
+      [[2, 1], undefined, [0.1, 0.9, 0]],
+      [[2, 1], [0, 64 / 255], [0.1, 0.9, 0]],
+    ]);
   });
 
   it('refuses every truncation of a valid frame', () => {
