@@ -21,6 +21,7 @@ option(EMBODY_FUZZ          "Build libFuzzer targets (needs clang)" OFF)
 
 include(EmbodyCompileOptions)
 include(EmbodyDependencies)
+include(EmbodyLayers)
 
 message(STATUS "Embody ${PROJECT_VERSION} configuration:")
 foreach(opt EMBODY_BUILD_TESTS EMBODY_BUILD_BENCH EMBODY_BUILD_SERVER EMBODY_BUILD_CLIENTS
@@ -40,18 +41,17 @@ function(embody_add_part dir)
   endif()
 endfunction()
 
+# The product (core, proto, server, clients) first; tools/ may use any of it, never the reverse.
 embody_add_part(core)
 embody_add_part(proto)
-# tools/ before server/ and clients/: its mocap reader (embody_eval_lib, BVH + derived tracks)
-# also feeds the server's demo bots and embody-replay, so they bring it along.
-if(EMBODY_BUILD_TOOLS OR EMBODY_BUILD_SERVER OR EMBODY_BUILD_CLIENTS)
-  embody_add_part(tools)
-endif()
 if(EMBODY_BUILD_SERVER)
   embody_add_part(server)
 endif()
 if(EMBODY_BUILD_CLIENTS)
   embody_add_part(clients)
+endif()
+if(EMBODY_BUILD_TOOLS)
+  embody_add_part(tools)
 endif()
 if(EMBODY_BUILD_BENCH)
   embody_add_part(bench)
@@ -59,3 +59,5 @@ endif()
 if(EMBODY_BUILD_TESTS)
   embody_add_part(tests)
 endif()
+
+embody_check_product_links()

@@ -11,3 +11,6 @@ add_library(embody::core ALIAS embody_core)
 target_include_directories(embody_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(embody_core PUBLIC glm::glm PRIVATE embody_options)
 target_compile_features(embody_core PUBLIC cxx_std_20)
+
+# embody_mocap: the BVH reader and the tracks derived from it; its own library beside the solver.
+add_subdirectory(mocap)

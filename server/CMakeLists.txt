@@ -12,7 +12,7 @@ add_library(embody_sim STATIC
   app/config.cpp)
 target_include_directories(embody_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(embody_sim PUBLIC embody_core embody_proto nlohmann_json::nlohmann_json
-                      Threads::Threads PRIVATE embody_eval_lib embody_options)
+                      Threads::Threads PRIVATE embody_mocap embody_options)
 
 # The network layer: the only code that includes Beast (server.cpp is the one heavy TU).
 add_library(embody_net STATIC

@@ -5,19 +5,19 @@
 #include <cmath>
 
 #include "embody/core/solver_params.h"
-#include "embody/eval/bvh.h"
-#include "embody/eval/capture.h"
+#include "embody/mocap/bvh.h"
+#include "embody/mocap/capture.h"
 #include "embody/proto/binary.h"
 #include "sim/log.h"
 
 namespace embody::server {
 
 bool DemoBots::load_clip(const std::string& path, Clip& out, std::string& error) {
-  eval::CaptureOptions options;
+  mocap::CaptureOptions options;
   options.tick_hz = kClipHz;
-  eval::Capture capture;
+  mocap::Capture capture;
   try {
-    capture = eval::load_capture(eval::read_bvh_file(path), path, options);
+    capture = mocap::load_capture(mocap::read_bvh_file(path), path, options);
   } catch (const std::exception& e) {
     error = e.what();
     return false;
@@ -27,7 +27,7 @@ bool DemoBots::load_clip(const std::string& path, Clip& out, std::string& error)
     return false;
   }
   glm::dvec3 centre(0.0);
-  for (const eval::TrackedTick& tick : capture.tracking)
+  for (const mocap::TrackedTick& tick : capture.tracking)
     centre += tick.hmd.position;
   centre /= static_cast<double>(capture.tracking.size());
   centre.y = 0.0;  // the reader already puts the floor at y = 0
@@ -36,10 +36,10 @@ bool DemoBots::load_clip(const std::string& path, Clip& out, std::string& error)
   out.position_ws.resize(capture.tracking.size());
   out.orientation_ws.resize(capture.tracking.size());
   for (std::size_t t = 0; t < capture.tracking.size(); ++t) {
-    const eval::TrackedTick& tick = capture.tracking[t];
-    const eval::DevicePose devices[3] = {tick.hmd,
-                                         eval::controller_from_wrist(tick.left, grip_to_wrist_m),
-                                         eval::controller_from_wrist(tick.right, grip_to_wrist_m)};
+    const mocap::TrackedTick& tick = capture.tracking[t];
+    const mocap::DevicePose devices[3] = {
+        tick.hmd, mocap::controller_from_wrist(tick.left, grip_to_wrist_m),
+        mocap::controller_from_wrist(tick.right, grip_to_wrist_m)};
     for (std::size_t d = 0; d < 3; ++d) {
       out.position_ws[t][d] = glm::vec3(devices[d].position - centre);
       out.orientation_ws[t][d] = glm::normalize(glm::quat(devices[d].rotation));
@@ -50,7 +50,7 @@ bool DemoBots::load_clip(const std::string& path, Clip& out, std::string& error)
 
 bool DemoBots::start(int count, const std::string& room, const std::string& mocap_dir,
                      std::string& error) {
-  for (const auto& f : eval::list_bvh_files(mocap_dir)) {
+  for (const auto& f : mocap::list_bvh_files(mocap_dir)) {
     Clip clip;
     std::string why;
     if (load_clip(f, clip, why)) {

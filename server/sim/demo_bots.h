@@ -1,7 +1,8 @@
 // --demo N: in-process bots that replay bundled mocap clips through the normal input path
 // (encode the binary pose, decode and validate it with PoseGuard, post it to the avatar's slot),
 // so a viewer shows bodies walking with no headset. The clips are read by the mocap reader that
-// embody-eval and embody-replay use (tools/eval: BVH, units, floor, headset and controller poses).
+// embody-eval and embody-replay use (embody_mocap, core/mocap: BVH, units, floor, headset and
+// controller poses).
 #pragma once
 
 #include <array>

@@ -10,3 +10,6 @@ add_executable(embody_core_tests
   two_bone_ik_test.cpp)
 target_link_libraries(embody_core_tests PRIVATE embody_core embody_test_support embody_options)
 gtest_discover_tests(embody_core_tests DISCOVERY_TIMEOUT 60)
+
+# core/mocap's tests: their own executable, as embody_mocap is its own library.
+add_subdirectory(mocap)

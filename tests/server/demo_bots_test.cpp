@@ -1,4 +1,4 @@
-// The demo bots' clips: the bundled mocap read by tools/eval's reader, as device poses.
+// The demo bots' clips: the bundled mocap read by embody_mocap (core/mocap), as device poses.
 #include "sim/demo_bots.h"
 
 #include <gtest/gtest.h>

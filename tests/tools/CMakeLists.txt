@@ -1,21 +1,21 @@
-# Tests of tools/eval (embody-eval): the BVH reader, the ground truth and the metrics, and an
-# accuracy regression of the solver on real motion capture (docs/accuracy.md).
+# Tests of tools/eval (embody-eval): the metrics, the command line, and an accuracy regression of
+# the solver on real motion capture (docs/accuracy.md). The BVH reader and the ground truth are
+# core/mocap's, tested in tests/core/mocap; its tiny_bvh.h writes the small clips used here too.
 if(NOT TARGET embody_eval_lib)
   return()
 endif()
+set(EMBODY_TINY_BVH_DIR ${PROJECT_SOURCE_DIR}/tests/core/mocap)
 
-add_executable(eval_lib_test bvh_test.cpp capture_test.cpp metrics_test.cpp)
+add_executable(eval_lib_test metrics_test.cpp)
 target_link_libraries(eval_lib_test PRIVATE embody_eval_lib embody_test_support)
-target_include_directories(eval_lib_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(eval_lib_test PRIVATE
-  EMBODY_MOCAP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../data/mocap")
+target_compile_definitions(eval_lib_test PRIVATE EMBODY_MOCAP_DIR="${PROJECT_SOURCE_DIR}/data/mocap")
 gtest_discover_tests(eval_lib_test DISCOVERY_TIMEOUT 60)
 
 if(TARGET embody-eval)
   # embody-eval end to end, on a tiny MB-named clip the test writes.
   add_executable(eval_cli_test eval_cli_test.cpp)
   target_link_libraries(eval_cli_test PRIVATE embody_test_support nlohmann_json::nlohmann_json)
-  target_include_directories(eval_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(eval_cli_test PRIVATE ${EMBODY_TINY_BVH_DIR})
   target_compile_definitions(eval_cli_test PRIVATE EMBODY_EVAL_BINARY="$<TARGET_FILE:embody-eval>")
   add_dependencies(eval_cli_test embody-eval)
   gtest_discover_tests(eval_cli_test DISCOVERY_TIMEOUT 60)
@@ -30,7 +30,7 @@ if(TARGET embody-eval)
   # The solver driver's measured-body protocol (embody-eval --body measured).
   add_executable(eval_solve_test solve_test.cpp)
   target_link_libraries(eval_solve_test PRIVATE embody_eval_solve embody_test_support)
-  target_include_directories(eval_solve_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(eval_solve_test PRIVATE ${EMBODY_TINY_BVH_DIR})
   gtest_discover_tests(eval_solve_test DISCOVERY_TIMEOUT 60)
 
   # tools/eval/tune.py (the parameter search of docs/solver.md item 14), three iterations.

@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "embody/eval/capture.h"
 #include "embody/eval/metrics.h"
 #include "embody/eval/solve.h"
+#include "embody/mocap/capture.h"
 
 namespace embody::eval {
 namespace {

@@ -58,7 +58,7 @@ class EvalCli : public ::testing::Test {
 
 TEST_F(EvalCli, EvaluatesATinyMbNamedClipAndWritesJsonAndDump) {
   const std::string clip =
-      write("tiny_mb.bvh", embody::eval::testing::mb_clip_with_tpose(240, 0.0));
+      write("tiny_mb.bvh", embody::mocap::testing::mb_clip_with_tpose(240, 0.0));
   const std::string json = (dir_ / "out.json").string();
   const std::string dump = (dir_ / "out.csv").string();
   const CliRun r = run("--mode seed --json " + json + " --dump " + dump + " " + clip);
@@ -91,7 +91,7 @@ TEST_F(EvalCli, EvaluatesATinyMbNamedClipAndWritesJsonAndDump) {
 }
 
 TEST_F(EvalCli, ReportsABadFileAndStillEvaluatesTheOthers) {
-  const std::string good = write("good.bvh", embody::eval::testing::mb_clip_with_tpose(120, 0.0));
+  const std::string good = write("good.bvh", embody::mocap::testing::mb_clip_with_tpose(120, 0.0));
   const std::string bad = write("bad.bvh", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n");
   const CliRun r = run(bad + " " + good + " /nonexistent/missing.bvh");
   EXPECT_EQ(r.status, 1) << r.output;
@@ -116,7 +116,7 @@ TEST_F(EvalCli, RejectsBadUsage) {
 
 TEST_F(EvalCli, RunsAtAnotherTickRate) {
   const std::string clip =
-      write("tiny_mb.bvh", embody::eval::testing::mb_clip_with_tpose(240, 0.0));
+      write("tiny_mb.bvh", embody::mocap::testing::mb_clip_with_tpose(240, 0.0));
   const std::string dump = (dir_ / "out.csv").string();
   const CliRun r = run("--tick-hz 90 --dump " + dump + " " + clip);
   ASSERT_EQ(r.status, 0) << r.output;
@@ -144,7 +144,7 @@ TEST_F(EvalCli, ParamsFileOverridesThePresetByFieldName) {
   EXPECT_EQ(nlohmann::json::parse(again.output), doc);
   // And the override reaches the solver: the tiny clip's table names the mode.
   const std::string clip =
-      write("tiny_mb.bvh", embody::eval::testing::mb_clip_with_tpose(240, 0.0));
+      write("tiny_mb.bvh", embody::mocap::testing::mb_clip_with_tpose(240, 0.0));
   const CliRun solved = run("--params " + params + " " + clip);
   ASSERT_EQ(solved.status, 0) << solved.output;
   EXPECT_NE(solved.output.find("mode embody+params"), std::string::npos) << solved.output;
@@ -152,7 +152,7 @@ TEST_F(EvalCli, ParamsFileOverridesThePresetByFieldName) {
 
 TEST_F(EvalCli, MeasuredBodyIsNamedInTheTableAndSolvesTheClip) {
   const std::string clip =
-      write("tiny_mb.bvh", embody::eval::testing::mb_clip_with_tpose(240, 0.0));
+      write("tiny_mb.bvh", embody::mocap::testing::mb_clip_with_tpose(240, 0.0));
   const std::string json = (dir_ / "out.json").string();
   const CliRun r = run("--body measured --json " + json + " " + clip);
   ASSERT_EQ(r.status, 0) << r.output;

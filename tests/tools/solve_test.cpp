@@ -11,7 +11,7 @@
 namespace embody::eval {
 namespace {
 
-using testing::mb_clip_with_tpose;
+using mocap::testing::mb_clip_with_tpose;
 
 Capture tiny_capture() {
   return load_capture(parse_bvh(mb_clip_with_tpose(120), "t"), "t");

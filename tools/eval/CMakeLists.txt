@@ -1,14 +1,13 @@
 # embody-eval: accuracy of the body solver against real motion capture (docs/accuracy.md).
 #
-# embody_eval_lib knows BVH, the ground truth derived from it and the metrics; it does not depend
-# on the solver, so it is tested on its own. embody_eval_solve runs embody_core over a capture.
+# embody_eval_lib knows the metrics and the report over captures read by embody_mocap (core/mocap);
+# it does not depend on the solver, so it is tested on its own. embody_eval_solve runs embody_core
+# over a capture.
 add_library(embody_eval_lib STATIC
-  src/bvh.cpp
-  src/capture.cpp
   src/metrics.cpp
   src/report.cpp)
 target_include_directories(embody_eval_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(embody_eval_lib PUBLIC glm::glm nlohmann_json::nlohmann_json
+target_link_libraries(embody_eval_lib PUBLIC embody_mocap glm::glm nlohmann_json::nlohmann_json
                       PRIVATE embody_options)
 target_compile_features(embody_eval_lib PUBLIC cxx_std_20)
 

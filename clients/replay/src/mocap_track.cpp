@@ -8,8 +8,8 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-#include "embody/eval/bvh.h"
-#include "embody/eval/capture.h"
+#include "embody/mocap/bvh.h"
+#include "embody/mocap/capture.h"
 
 namespace embody::replay {
 
@@ -36,7 +36,7 @@ double MocapClip::duration_s() const {
 }
 
 std::vector<std::string> list_bvh_files(const std::string& dir) {
-  return eval::list_bvh_files(dir);
+  return mocap::list_bvh_files(dir);
 }
 
 std::vector<std::shared_ptr<const MocapClip>> load_clips(const std::vector<std::string>& paths,
@@ -44,11 +44,11 @@ std::vector<std::shared_ptr<const MocapClip>> load_clips(const std::vector<std::
   std::vector<std::shared_ptr<const MocapClip>> clips;
   for (const std::string& path : paths) {
     const std::string name = std::filesystem::path(path).stem().string();
-    eval::CaptureOptions options;
+    mocap::CaptureOptions options;
     options.tick_hz = sample_hz;
-    eval::Capture capture;
+    mocap::Capture capture;
     try {
-      capture = eval::load_capture(eval::read_bvh_file(path), name, options);
+      capture = mocap::load_capture(mocap::read_bvh_file(path), name, options);
     } catch (const std::exception& e) {
       throw std::runtime_error(path + ": " + e.what());
     }
@@ -59,13 +59,13 @@ std::vector<std::shared_ptr<const MocapClip>> load_clips(const std::vector<std::
     clip->sample_hz = sample_hz;
     const glm::dvec3 origin = capture.tracking.front().hmd.position;
     clip->samples.reserve(capture.tracking.size());
-    for (const eval::TrackedTick& tick : capture.tracking) {
+    for (const mocap::TrackedTick& tick : capture.tracking) {
       proto::PoseMessage pose;
       pose.valid_mask = 0b111;
       // Controllers report their grips; the captured wrists sit kGripToWristM ahead of them.
-      const eval::DevicePose devices[3] = {tick.hmd,
-                                           eval::controller_from_wrist(tick.left, kGripToWristM),
-                                           eval::controller_from_wrist(tick.right, kGripToWristM)};
+      const mocap::DevicePose devices[3] = {
+          tick.hmd, mocap::controller_from_wrist(tick.left, kGripToWristM),
+          mocap::controller_from_wrist(tick.right, kGripToWristM)};
       for (std::size_t d = 0; d < proto::kDeviceCount; ++d) {
         const glm::dvec3 p = devices[d].position - glm::dvec3(origin.x, 0.0, origin.z);
         pose.devices[d].position_ws = {static_cast<float>(p.x), static_cast<float>(p.y),

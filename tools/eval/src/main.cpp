@@ -10,11 +10,11 @@
 #include <string_view>
 #include <vector>
 
-#include "embody/eval/bvh.h"
-#include "embody/eval/capture.h"
 #include "embody/eval/metrics.h"
 #include "embody/eval/report.h"
 #include "embody/eval/solve.h"
+#include "embody/mocap/bvh.h"
+#include "embody/mocap/capture.h"
 
 namespace {
 

@@ -1,5 +1,5 @@
 // Pose sources from motion capture, for embody-replay and embody-loadgen: the head and wrist
-// tracks that embody_eval_lib derives from a BVH clip (tools/eval, capture.h), turned into
+// tracks that embody_mocap derives from a BVH clip (core/mocap, capture.h), turned into
 // protocol poses at any time t (the HMD between the eyes, each controller's grip behind its wrist).
 //
 // A clip is re-centred so that its first HMD position is at x = z = 0; a track then places it at
@@ -29,7 +29,7 @@ struct MocapClip {
   double duration_s() const;
 };
 
-// Loads BVH files through embody_eval_lib (load_capture) and re-centres them. Start-up code:
+// Loads BVH files through embody_mocap (load_capture) and re-centres them. Start-up code:
 // throws std::runtime_error naming the file when one does not load.
 std::vector<std::shared_ptr<const MocapClip>> load_clips(const std::vector<std::string>& paths,
                                                          double sample_hz = 120.0);

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "embody/eval/capture.h"
+#include "embody/eval/mocap.h"
 
 namespace embody::eval {
 

@@ -7,8 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "embody/eval/capture.h"
 #include "embody/eval/metrics.h"
+#include "embody/eval/mocap.h"
 
 namespace embody::eval {
 

@@ -7,7 +7,7 @@
 
 #include "embody/core/skeleton.h"
 #include "embody/core/solver_params.h"
-#include "embody/eval/capture.h"
+#include "embody/eval/mocap.h"
 
 namespace embody::eval {
 

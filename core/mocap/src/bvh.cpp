@@ -1,14 +1,15 @@
-#include "embody/eval/bvh.h"
+#include "embody/mocap/bvh.h"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <istream>
 #include <numbers>
 #include <sstream>
 
-namespace embody::eval {
+namespace embody::mocap {
 namespace {
 
 struct Token {
@@ -240,14 +241,21 @@ BvhClip parse_bvh(std::string_view text, const std::string& source) {
   return parser.parse();
 }
 
+BvhClip read_bvh(std::istream& in, const std::string& source) {
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) {
+    throw BvhError(source + ": cannot read the text");
+  }
+  return parse_bvh(buffer.str(), source);
+}
+
 BvhClip read_bvh_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw BvhError(path + ": cannot open the file");
   }
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return parse_bvh(buffer.str(), path);
+  return read_bvh(in, path);
 }
 
 std::vector<std::string> list_bvh_files(const std::string& dir) {
@@ -299,4 +307,4 @@ void forward_kinematics(const BvhClip& clip, std::size_t frame, Pose& out) {
   }
 }
 
-}  // namespace embody::eval
+}  // namespace embody::mocap

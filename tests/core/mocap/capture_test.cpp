@@ -1,4 +1,4 @@
-#include "embody/eval/capture.h"
+#include "embody/mocap/capture.h"
 
 #include <string>
 
@@ -7,7 +7,7 @@
 #include "embody_test_matchers.h"
 #include "tiny_bvh.h"
 
-namespace embody::eval {
+namespace embody::mocap {
 namespace {
 
 using testing::mb_clip_with_tpose;
@@ -150,4 +150,4 @@ INSTANTIATE_TEST_SUITE_P(
                                true}));
 
 }  // namespace
-}  // namespace embody::eval
+}  // namespace embody::mocap

@@ -12,9 +12,9 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-#include "embody/eval/bvh.h"
+#include "embody/mocap/bvh.h"
 
-namespace embody::eval {
+namespace embody::mocap {
 
 // The three CMU conversions in common use (data/mocap/README.md).
 enum class NamingScheme { kMb, kMax, kCc3 };
@@ -96,7 +96,8 @@ struct Capture {
   double eye_height_m = 0.0;           // median HMD height over the first second (calibration)
 };
 
-// Options of the derivation; the defaults are what embody-eval uses.
+// Options of the derivation; the defaults are what embody-eval uses (the demo bots and
+// embody-replay set tick_hz to their own rate).
 struct CaptureOptions {
   double tick_hz = 60.0;
   // Eyes relative to the head joint, in the HMD frame (x right, y up, -z forward), for skeletons
@@ -115,4 +116,4 @@ NamingScheme detect_scheme(const BvhClip& clip, const std::string& name);
 // leaves: the root-relative shape changes 4x more from frame 0 to 1 than between frames 1..5.
 bool has_leading_tpose(const BvhClip& clip, NamingScheme scheme);
 
-}  // namespace embody::eval
+}  // namespace embody::mocap

@@ -1,10 +1,10 @@
-#include "embody/eval/capture.h"
+#include "embody/mocap/capture.h"
 
 #include <algorithm>
 #include <cmath>
 #include <iterator>
 
-namespace embody::eval {
+namespace embody::mocap {
 
 const std::array<std::string_view, kJointCount> kCompareJointNames = {
     "pelvis",    "leftHip",    "rightHip",  "leftKnee",     "rightKnee",
@@ -382,4 +382,4 @@ Capture load_capture(BvhClip clip, const std::string& name, const CaptureOptions
   return capture;
 }
 
-}  // namespace embody::eval
+}  // namespace embody::mocap

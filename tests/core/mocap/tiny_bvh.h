@@ -1,4 +1,5 @@
-// Writes small BVH files for the eval tests: an MB-named (CMU MotionBuilder) skeleton in CMU units.
+// Writes small BVH files for the mocap and eval tests: an MB-named (CMU MotionBuilder) skeleton in
+// CMU units.
 #pragma once
 
 #include <cmath>
@@ -7,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace embody::eval::testing {
+namespace embody::mocap::testing {
 
 inline constexpr double kCmuUnitM = 0.0254 / 0.45;
 
@@ -144,4 +145,4 @@ inline std::string mb_clip_with_tpose(int frames, double speed_mps = 0.5) {
   return write_mb_bvh(out, 1.0 / 120.0);
 }
 
-}  // namespace embody::eval::testing
+}  // namespace embody::mocap::testing

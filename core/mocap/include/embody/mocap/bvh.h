@@ -5,11 +5,15 @@
 // the BVH format defines). End Sites become channel-less leaf joints named "<parent>_End", so the
 // top of the head and the tips of the toes have positions too.
 //
+// Parsing works on text (a string or a stream), so it is testable without files; the file and
+// folder readers are thin wrappers over it.
+//
 // Errors (a missing file, a malformed hierarchy, a short motion line) throw BvhError with the file
 // name and line number: this is start-up code (docs/conventions.md, "Errors").
 #pragma once
 
 #include <cstddef>
+#include <iosfwd>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -18,7 +22,7 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-namespace embody::eval {
+namespace embody::mocap {
 
 class BvhError : public std::runtime_error {
  public:
@@ -52,6 +56,8 @@ struct BvhClip {
 
 // Parses BVH text; `source` names it in error messages.
 BvhClip parse_bvh(std::string_view text, const std::string& source);
+// Reads the rest of `in` and parses it; `source` names it in error messages.
+BvhClip read_bvh(std::istream& in, const std::string& source);
 // Reads and parses a file.
 BvhClip read_bvh_file(const std::string& path);
 // The *.bvh files directly in `dir`, sorted by name; none when the folder cannot be read.
@@ -64,4 +70,4 @@ struct Pose {
 };
 void forward_kinematics(const BvhClip& clip, std::size_t frame, Pose& out);
 
-}  // namespace embody::eval
+}  // namespace embody::mocap

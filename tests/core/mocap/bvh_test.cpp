@@ -1,6 +1,7 @@
-#include "embody/eval/bvh.h"
+#include "embody/mocap/bvh.h"
 
 #include <algorithm>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -8,7 +9,7 @@
 
 #include "embody_test_matchers.h"
 
-namespace embody::eval {
+namespace embody::mocap {
 namespace {
 
 constexpr const char* kTwoJoints = R"(HIERARCHY
@@ -98,6 +99,22 @@ TEST(BvhReader, RejectsTextThatIsNotBvh) {
   EXPECT_THROW(parse_bvh("", "empty.bvh"), BvhError);
 }
 
+TEST(BvhReader, ReadsAStreamFromWhereItStandsAndNamesItsSourceInErrors) {
+  std::istringstream in(std::string("preamble\n") + kTwoJoints);
+  std::string preamble;
+  std::getline(in, preamble);  // a caller may have consumed a header of its own
+  const BvhClip clip = read_bvh(in, "stream");
+  EXPECT_EQ(clip.joints.size(), 3u);
+  EXPECT_EQ(clip.frame_count, 2u);
+  std::istringstream bad("HIERARCHY\nROOT root\n{\n  OFFSET 0 1\n}\n");
+  try {
+    read_bvh(bad, "pipe");
+    FAIL() << "expected BvhError";
+  } catch (const BvhError& e) {
+    EXPECT_EQ(std::string(e.what()), "pipe:5: expected a number for OFFSET z, found '}'");
+  }
+}
+
 TEST(BvhReader, ReportsAMissingFile) {
   try {
     read_bvh_file("/nonexistent/clip.bvh");
@@ -125,4 +142,4 @@ TEST(BvhFiles, ListsAFoldersClipsSortedAndNothingForAMissingFolder) {
 }
 
 }  // namespace
-}  // namespace embody::eval
+}  // namespace embody::mocap
