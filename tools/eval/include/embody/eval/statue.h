@@ -9,7 +9,7 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-#include "embody/eval/capture.h"
+#include "embody/eval/mocap.h"
 
 namespace embody::eval {
 
