@@ -152,6 +152,8 @@ std::string_view to_string(CalibrationError error) {
       return "height_out_of_range";
     case CalibrationError::bad_proportions:
       return "bad_proportions";
+    case CalibrationError::no_motion_database:
+      return "no_motion_database";
   }
   return "unknown";
 }
@@ -193,8 +195,13 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
   if (!(stature >= 1.f && stature <= 2.5f)) {
     return CalibrationError::height_out_of_range;
   }
+  if (params.gait_mode == GaitMode::match && (motion_db_ == nullptr || !valid(*motion_db_))) {
+    return CalibrationError::no_motion_database;
+  }
 
+  const MotionDatabase* const motion_db = motion_db_;
   *this = BodySolver{};
+  motion_db_ = motion_db;
   params_ = params;
   profile_ = profile;
   profile_.height_m = stature;
@@ -253,6 +260,17 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
     foot.position_ws = neutral_foot_ws(static_cast<Foot>(f));
     foot.target_ws = foot.position_ws;
     foot.heading_ws = body_heading_ws_;
+  }
+  if (params.gait_mode == GaitMode::match) {
+    const std::array<glm::vec3, 2> ankles = {feet_[0].position_ws + kUp * ankle_above_sole_m(0),
+                                             feet_[1].position_ws + kUp * ankle_above_sole_m(1)};
+    const glm::quat& q = standing.hmd.orientation_ws;
+    const glm::vec3 to_wrist{0.f, 0.f, params.grip_to_wrist_m};
+    match_.reset(
+        standing_eye_height_m_, ground_y_m_, standing.hmd.position_ws, q,
+        standing.left_controller.position_ws + standing.left_controller.orientation_ws * to_wrist,
+        standing.right_controller.position_ws + standing.right_controller.orientation_ws * to_wrist,
+        ankles);
   }
   calibrated_ = true;
   first_step_ = true;
@@ -325,6 +343,29 @@ void BodySolver::start_reset(Foot which, SolveOutput& out) {
   foot.t = 0.f;
   foot.elapsed_s = 0.f;
   push_event(out, which, StepEventKind::reset_started, foot.position_ws, foot.target_ws);
+}
+
+void BodySolver::take_match_feet(SolveOutput& out) {
+  const MatchGaitOutput& m = match_out_;
+  for (int f = 0; f < 2; ++f) {
+    FootRuntime& foot = feet_[f];
+    const Foot which = static_cast<Foot>(f);
+    foot.position_ws = m.ankle_ws[f] - kUp * ankle_above_sole_m(f);
+    foot.position_ws.y = std::max(foot.position_ws.y, ground_y_m_);
+    const glm::vec3 toes = flat(m.toe_ws[f] - m.ankle_ws[f]);
+    if (glm::dot(toes, toes) > 1e-6f) {
+      foot.heading_ws = toes / glm::length(toes);
+    }
+    foot.state = m.planted[f] ? FootState::planted : FootState::stepping;
+    foot.target_ws = foot.position_ws;
+    foot.t = 0.f;
+    if (m.lifted[f]) {
+      push_event(out, which, StepEventKind::step_started, foot.position_ws, foot.position_ws);
+    }
+    if (m.landed[f]) {
+      push_event(out, which, StepEventKind::step_landed, foot.position_ws, foot.position_ws);
+    }
+  }
 }
 
 void BodySolver::advance_feet(float dt_s, SolveOutput& out) {
@@ -497,10 +538,19 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   }
 
   // --- Feet: advance steps and resets; a tracking loss resets both feet (§2.4.2). ---------------
-  advance_feet(dt_s, out);
-  if (lost && params_.reset_on_tracking_loss) {
-    start_reset(Foot::left, out);
-    start_reset(Foot::right, out);
+  // [match] Or the match gait moves them (and the pelvis, below).
+  // (Detaching the database after calibration falls back to the rules.)
+  const bool matching = params_.gait_mode == GaitMode::match && motion_db_ != nullptr;
+  if (matching) {
+    match_.step(*motion_db_, params_, dt_s, hmd.position_ws, hmd.orientation_ws, wrist_ws[0],
+                wrist_ws[1], match_imbalanced_, match_out_);
+    take_match_feet(out);
+  } else {
+    advance_feet(dt_s, out);
+    if (lost && params_.reset_on_tracking_loss) {
+      start_reset(Foot::left, out);
+      start_reset(Foot::right, out);
+    }
   }
   if (cooldown_s_ > 0.f) {
     cooldown_s_ = std::max(0.f, cooldown_s_ - dt_s);
@@ -512,7 +562,9 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   turn_heading_ws_ = p.turn_heading_tau_s > 0.f ? mix_headings(turn_heading_ws_, body_heading_ws_,
                                                                dt_s / (p.turn_heading_tau_s + dt_s))
                                                 : body_heading_ws_;
-  if (p.hips_yaw_feet_weight > 0.f) {
+  if (matching) {
+    hips_heading_ws_ = match_out_.pelvis_forward_ws;  // [match] the captured pelvis' heading
+  } else if (p.hips_yaw_feet_weight > 0.f) {
     // [embody] trunk twist: the pelvis turns part-way between the feet and the head.
     const glm::vec3 feet_heading = mix_headings(feet_[0].heading_ws, feet_[1].heading_ws, 0.5f);
     const glm::vec3 h = glm::dot(feet_heading, body_heading_ws_) > -0.5f
@@ -608,7 +660,13 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     // [embody] Drop the pelvis (up to the limit) so that both legs reach their feet.
     hips_target.y -= std::min(leg_reach_drop_m(hips_target, body_rot), p.leg_reach_drop_max_m);
   }
-  if (first_step_) {
+  if (matching) {
+    // [match] The pelvis where the matched frame has it: its hip joints' midpoint on the target.
+    const glm::vec3 mid_hips_ls = 0.5f * (rest_offsets_ls_[J(Joint::left_upper_leg)] +
+                                          rest_offsets_ls_[J(Joint::right_upper_leg)]);
+    hips_ws_ = match_out_.pelvis_ws - body_rot * mid_hips_ls;
+    hips_velocity_ws_ = glm::vec3(0.f);
+  } else if (first_step_) {
     hips_ws_ = hips_target;
     hips_velocity_ws_ = glm::vec3(0.f);
     if (p.settle_on_first_tick) {
@@ -757,8 +815,11 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
         }
       }
     }
-    const glm::vec3 pole =
-        foot_rot * glm::vec3(0.f, 0.f, 1.f) + body_rot * glm::vec3(0.f, 0.f, 1.f);
+    glm::vec3 pole = foot_rot * glm::vec3(0.f, 0.f, 1.f) + body_rot * glm::vec3(0.f, 0.f, 1.f);
+    if (matching) {
+      // [match] The knee bends towards the captured knee (the fixed pole only breaks a tie).
+      pole = match_out_.knee_ws[side] - 0.5f * (hip_ws + ankle_target) + pole * 0.01f;
+    }
     if (p.leg_ik_softness_m > 0.f) {
       // [embody] Soft IK: near full extension the knee keeps a little bend instead of popping.
       const glm::vec3 reach = ankle_target - hip_ws;
@@ -1233,6 +1294,10 @@ void BodySolver::evaluate_balance(SolveOutput& out) {
   const glm::vec3 imd = q - cop;
   out.phi_rad = signed_angle_about_up(imf, imd);
   out.imbalanced = out.theta_rad > p.theta_trigger_rad;
+  if (p.gait_mode == GaitMode::match && motion_db_ != nullptr) {
+    match_imbalanced_ = out.imbalanced;  // [match] the gait's guard reads it next tick
+    return;
+  }
   if (p.gait_step_duration_s > 0.f) {
     evaluate_gait(out);  // [embody] predictive gait instead of Algorithms 1-3
     return;

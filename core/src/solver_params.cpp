@@ -65,6 +65,12 @@ SolverParams SolverParams::embody() {
   return p;
 }
 
+SolverParams SolverParams::match() {
+  SolverParams p = embody();
+  p.gait_mode = GaitMode::match;
+  return p;
+}
+
 std::string_view to_string(ParamsError error) {
   switch (error) {
     case ParamsError::ok:
@@ -81,6 +87,8 @@ std::string_view to_string(ParamsError error) {
       return "bad_check_distance";
     case ParamsError::bad_calibration_mode:
       return "bad_calibration_mode";
+    case ParamsError::bad_gait_mode:
+      return "bad_gait_mode";
     case ParamsError::out_of_range:
       return "out_of_range";
   }
@@ -129,6 +137,12 @@ constexpr SolverParamFloat kFloatFields[] = {
     EMBODY_FLOAT_FIELD(crouch_max_lean_share),
     EMBODY_FLOAT_FIELD(elbow_from_controller),
     EMBODY_FLOAT_FIELD(elbow_pole_tau_s),
+    EMBODY_FLOAT_FIELD(match_search_interval_s),
+    EMBODY_FLOAT_FIELD(match_min_play_s),
+    EMBODY_FLOAT_FIELD(match_blend_halflife_s),
+    EMBODY_FLOAT_FIELD(match_foot_halflife_s),
+    EMBODY_FLOAT_FIELD(match_unlock_m),
+    EMBODY_FLOAT_FIELD(match_guard_swing_s),
     EMBODY_FLOAT_FIELD(hunch_from_hands_gain),
     EMBODY_FLOAT_FIELD(hunch_filter_tau_s),
     EMBODY_FLOAT_FIELD(leg_reach_drop_max_m),
@@ -197,6 +211,9 @@ ParamsError validate(const SolverParams& p) {
   if (p.calibration_mode != CalibrationMode::scale_to_user &&
       p.calibration_mode != CalibrationMode::fixed_avatar_ground_offset) {
     return ParamsError::bad_calibration_mode;
+  }
+  if (p.gait_mode != GaitMode::rules && p.gait_mode != GaitMode::match) {
+    return ParamsError::bad_gait_mode;
   }
   if (p.eye_height_ratio <= 0.8f || p.eye_height_ratio >= 1.f) {
     return ParamsError::bad_eye_ratio;

@@ -3,6 +3,9 @@ add_executable(embody_core_tests
   balance_test.cpp
   body_profile_test.cpp
   body_solver_test.cpp
+  match_features_test.cpp
+  match_gait_test.cpp
+  motion_database_test.cpp
   no_allocation_test.cpp
   skeleton_test.cpp
   solver_params_test.cpp

@@ -6,6 +6,7 @@
 #include <embody_test_matchers.h>
 
 #include "core_test_util.h"
+#include "match_test_util.h"
 
 // The replacement operators below pair malloc with free, which GCC's inliner cannot see through.
 #if defined(__GNUC__) && !defined(__clang__)
@@ -48,6 +49,28 @@ TEST(NoAllocation, StepNeverAllocatesAcrossWalkingTurningAndTrackingLoss) {
     events += out.event_count;
   }
   EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_GT(events, 10);
+}
+
+TEST(NoAllocation, TheMatchGaitNeverAllocatesEither) {
+  const MotionDatabaseStorage storage = test::synthetic_database();
+  const MotionDatabase db = storage.view();
+  BodySolver solver;
+  solver.set_motion_database(&db);
+  ASSERT_EQ(solver.calibrate(BodyProfile{}, SolverParams::match(), test::standing_input()),
+            CalibrationError::ok);
+  SolveOutput out;
+  const long before = g_allocations.load();
+  int events = 0;
+  for (int tick = 0; tick < 2000; ++tick) {
+    const float t = float(tick) / 60.f;
+    TrackingInput in = test::standing_input(0.5f * std::sin(0.5f * t), -0.5f * t, 0.3f * t);
+    in.valid_mask = tick % 500 > 480 ? kHmdValid : kAllValid;
+    ASSERT_EQ(solver.step(1.f / 60.f, in, out), InputError::ok);
+    events += out.event_count;
+  }
+  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_GT(solver.match_gait().searches(), 100u);
   EXPECT_GT(events, 10);
 }
 

@@ -87,12 +87,13 @@ TEST(SolverParams, FieldTablesNameEveryFieldOnceAndReachIt) {
   }
   std::sort(names.begin(), names.end());
   EXPECT_EQ(std::adjacent_find(names.begin(), names.end()), names.end());
-  // sizeof: every float and bool member of SolverParams (plus the one-byte enum) is listed.
+  // sizeof: every float and bool member of SolverParams (plus the two one-byte enums) is listed.
   const std::size_t listed = solver_param_floats().size() * sizeof(float) +
-                             solver_param_bools().size() * sizeof(bool) + sizeof(CalibrationMode);
+                             solver_param_bools().size() * sizeof(bool) + sizeof(CalibrationMode) +
+                             sizeof(GaitMode);
   EXPECT_LE(listed, sizeof(SolverParams));
-  // Whatever is not listed is padding: at most 3 bytes after each bool or the enum.
-  EXPECT_GE(listed + 3 * (solver_param_bools().size() + 1), sizeof(SolverParams));
+  // Whatever is not listed is padding: at most 3 bytes after each bool or enum.
+  EXPECT_GE(listed + 3 * (solver_param_bools().size() + 2), sizeof(SolverParams));
   EXPECT_NE(std::find(names.begin(), names.end(), "gait_phase_lock"), names.end());
   EXPECT_NE(std::find(names.begin(), names.end(), "leg_slack_ratio"), names.end());
 }

@@ -28,7 +28,7 @@ if(TARGET embody-eval)
   gtest_discover_tests(eval_accuracy_test DISCOVERY_TIMEOUT 60)
 
   # The solver driver's measured-body protocol (embody-eval --body measured).
-  add_executable(eval_solve_test solve_test.cpp)
+  add_executable(eval_solve_test solve_test.cpp match_database_test.cpp)
   target_link_libraries(eval_solve_test PRIVATE embody_eval_solve embody_test_support)
   target_include_directories(eval_solve_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(eval_solve_test DISCOVERY_TIMEOUT 60)

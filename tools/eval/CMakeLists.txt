@@ -13,7 +13,7 @@ target_link_libraries(embody_eval_lib PUBLIC glm::glm nlohmann_json::nlohmann_js
 target_compile_features(embody_eval_lib PUBLIC cxx_std_20)
 
 if(TARGET embody_core)
-  add_library(embody_eval_solve STATIC src/solve.cpp)
+  add_library(embody_eval_solve STATIC src/solve.cpp src/match_database.cpp)
   target_link_libraries(embody_eval_solve PUBLIC embody_eval_lib embody_core PRIVATE embody_options)
 
   add_executable(embody-eval src/main.cpp)

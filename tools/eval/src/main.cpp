@@ -1,6 +1,7 @@
 // embody-eval: measures the body solver against captured motion (docs/accuracy.md).
 //
-//   embody-eval [--mode seed|embody] [--tick-hz HZ] [--json FILE] [--dump FILE.csv] CLIP.bvh...
+//   embody-eval [--mode seed|embody|match] [--db PATH... --db-exclude-subject NNN] [--tick-hz HZ]
+//               [--json FILE] [--dump FILE.csv] CLIP.bvh...
 #include <cstdlib>
 #include <exception>
 #include <fstream>
@@ -12,6 +13,7 @@
 
 #include "embody/eval/bvh.h"
 #include "embody/eval/capture.h"
+#include "embody/eval/match_database.h"
 #include "embody/eval/metrics.h"
 #include "embody/eval/report.h"
 #include "embody/eval/solve.h"
@@ -25,8 +27,15 @@ captured clip (head -> HMD at the eyes, wrists -> controllers), and compares the
 the captured one joint by joint, in metres and world space. Prints one row per clip and the mean.
 
 options:
-  --mode seed|embody  solver parameters: seed = the paper's (SolverParams::seed()),
-                      embody = ours (SolverParams::embody()); default embody
+  --mode seed|embody|match
+                      solver parameters: seed = the paper's (SolverParams::seed()),
+                      embody = ours (SolverParams::embody()), match = embody's upper body with
+                      the match gait (SolverParams::match(), needs --db); default embody
+  --db PATH           a clip (BVH) or a folder of clips for the match gait's database; repeat
+  --db-exclude-subject NNN
+                      leave that subject's clips (cc_NNN_*, cmuNNN_*) out of the database; repeat.
+                      Held-out figures need every evaluated clip's subject excluded (a warning
+                      says when one is not)
   --tick-hz HZ        solver tick rate; the capture is resampled to it (default 60)
   --body calibrated|measured
                       the avatar's body: calibrated = the default humanoid scaled to the eye
@@ -61,7 +70,7 @@ int main(int argc, char** argv) {
   double tick_hz = 60.0;
   std::string json_path, dump_path, params_path;
   bool print_params = false;
-  std::vector<std::string> files;
+  std::vector<std::string> files, db_paths, db_excluded;
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
     // The option's value, or nullptr when the command line ends after the option.
@@ -71,10 +80,23 @@ int main(int argc, char** argv) {
       return 0;
     } else if (arg == "--mode") {
       const char* v = value();
-      if (v == nullptr || (std::string_view(v) != "seed" && std::string_view(v) != "embody")) {
-        return usage_error("--mode takes seed or embody");
+      if (v == nullptr || (std::string_view(v) != "seed" && std::string_view(v) != "embody" &&
+                           std::string_view(v) != "match")) {
+        return usage_error("--mode takes seed, embody or match");
       }
       mode = v;
+    } else if (arg == "--db") {
+      const char* v = value();
+      if (v == nullptr) {
+        return usage_error("--db takes a clip or a folder");
+      }
+      db_paths.emplace_back(v);
+    } else if (arg == "--db-exclude-subject") {
+      const char* v = value();
+      if (v == nullptr) {
+        return usage_error("--db-exclude-subject takes a subject number (e.g. 007)");
+      }
+      db_excluded.emplace_back(v);
     } else if (arg == "--body") {
       const char* v = value();
       if (v == nullptr ||
@@ -116,7 +138,9 @@ int main(int argc, char** argv) {
     }
   }
 
-  const SolverMode solver_mode = mode == "seed" ? SolverMode::kSeed : SolverMode::kEmbody;
+  const SolverMode solver_mode = mode == "seed"    ? SolverMode::kSeed
+                                 : mode == "match" ? SolverMode::kMatch
+                                                   : SolverMode::kEmbody;
   embody::core::SolverParams params = params_for(solver_mode);
   if (!params_path.empty()) {
     std::ifstream in(params_path);
@@ -145,6 +169,35 @@ int main(int argc, char** argv) {
   }
   CaptureOptions options;
   options.tick_hz = tick_hz;
+  embody::core::MotionDatabaseStorage database;
+  if (params.gait_mode == embody::core::GaitMode::match) {
+    if (db_paths.empty()) {
+      return usage_error("--mode match needs --db");
+    }
+    std::vector<std::string> used;
+    try {
+      database = build_match_database(db_paths, db_excluded, tick_hz, {}, &used);
+    } catch (const std::exception& e) {
+      std::cerr << "embody-eval: database: " << e.what() << "\n";
+      return 2;
+    }
+    std::cerr << "embody-eval: match database: " << used.size() << " clips, "
+              << database.poses.size() << " frames, " << database.bytes() << " bytes\n";
+    for (const std::string& path : files) {
+      for (const std::string& clip : used) {
+        if (subject_of(clip) == subject_of(path)) {
+          std::cerr << "embody-eval: warning: " << path << "'s subject " << subject_of(path)
+                    << " is in the database (not a held-out figure)\n";
+          break;
+        }
+      }
+    }
+    mode += db_excluded.empty() ? ", database of every --db clip" : ", database without subject";
+    for (const std::string& s : db_excluded) {
+      mode += " " + s;
+    }
+  }
+  const embody::core::MotionDatabase database_view = database.view();
   std::vector<ClipResult> results;
   bool failed = false;
   for (const std::string& path : files) {
@@ -161,7 +214,8 @@ int main(int argc, char** argv) {
       result.captured = capture.joints;
       result.tracking = capture.tracking;
       result.solved = solve_capture(
-          capture, params, body == "measured" ? BodyModel::kMeasured : BodyModel::kCalibrated);
+          capture, params, body == "measured" ? BodyModel::kMeasured : BodyModel::kCalibrated,
+          database.poses.empty() ? nullptr : &database_view);
       result.metrics = compute_metrics(result.captured, result.solved, tick_hz);
       results.push_back(std::move(result));
     } catch (const std::exception& e) {

@@ -169,7 +169,15 @@ JointPositions compared_from_solver(const glm::dvec3* j) {
 }
 
 core::SolverParams params_for(SolverMode mode) {
-  return mode == SolverMode::kSeed ? core::SolverParams::seed() : core::SolverParams::embody();
+  switch (mode) {
+    case SolverMode::kSeed:
+      return core::SolverParams::seed();
+    case SolverMode::kMatch:
+      return core::SolverParams::match();
+    case SolverMode::kEmbody:
+      break;
+  }
+  return core::SolverParams::embody();
 }
 
 void apply_params_json(std::string_view json_text, core::SolverParams& params) {
@@ -230,7 +238,8 @@ std::vector<JointPositions> solve_capture(const Capture& capture, SolverMode mod
 }
 
 std::vector<JointPositions> solve_capture(const Capture& capture, const core::SolverParams& params,
-                                          BodyModel body_model) {
+                                          BodyModel body_model,
+                                          const core::MotionDatabase* database) {
   if (capture.tracking.empty()) {
     return {};
   }
@@ -239,6 +248,7 @@ std::vector<JointPositions> solve_capture(const Capture& capture, const core::So
   core::TrackingInput standing = input_at(capture.tracking.front(), params.grip_to_wrist_m);
   standing.hmd.position_ws.y = static_cast<float>(capture.eye_height_m);
   core::BodySolver solver;
+  solver.set_motion_database(database);
   core::CalibrationError calibration;
   if (body_model == BodyModel::kMeasured) {
     const MeasuredBody body = measure_body(capture, params.eye_height_ratio);

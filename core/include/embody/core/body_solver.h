@@ -21,6 +21,8 @@
 
 #include "embody/core/balance.h"
 #include "embody/core/body_profile.h"
+#include "embody/core/match_gait.h"
+#include "embody/core/motion_database.h"
 #include "embody/core/skeleton.h"
 #include "embody/core/solver_params.h"
 #include "embody/core/tracking_input.h"
@@ -101,6 +103,8 @@ enum class CalibrationError : std::uint8_t {
   hmd_not_tracked,      // the standing input has no valid HMD pose
   height_out_of_range,  // the stature implied by the eye height is outside 1.0..2.5 m
   bad_proportions,      // validate(HumanoidProportions) failed (the overload that takes them)
+  // params.gait_mode is match but no valid database was set: call set_motion_database first.
+  no_motion_database,
 };
 std::string_view to_string(CalibrationError error);
 
@@ -123,6 +127,14 @@ class BodySolver {
   // 0.25]). Validates `input` first; on error returns it and leaves both the solver and `out`
   // untouched.
   InputError step(float dt_s, const TrackingInput& input, SolveOutput& out);
+
+  // The database of the match gait (GaitMode::match): shared, read-only, owned by the caller, who
+  // keeps it alive and unchanged while this solver runs. Set it before calibrate(); calibrate()
+  // keeps it. nullptr detaches it.
+  void set_motion_database(const MotionDatabase* database) { motion_db_ = database; }
+  const MotionDatabase* motion_database() const { return motion_db_; }
+  // The match gait's state (which frame plays, how often it searched), for tools and tests.
+  const MatchGait& match_gait() const { return match_; }
 
   bool calibrated() const { return calibrated_; }
   float stature_m() const { return stature_m_; }
@@ -169,6 +181,8 @@ class BodySolver {
   };
 
   void solve_pose(const TrackingInput& input, SolveOutput& out);
+  // [match] The feet from the match gait's output (positions, headings, states, events).
+  void take_match_feet(SolveOutput& out);
   void advance_feet(float dt_s, SolveOutput& out);
   void evaluate_balance(SolveOutput& out);
   void evaluate_gait(SolveOutput& out);
@@ -269,6 +283,12 @@ class BodySolver {
 
   std::array<FootRuntime, 2> feet_{};
   float cooldown_s_ = 0.f;
+
+  // [match] The match gait (GaitMode::match) and its database.
+  const MotionDatabase* motion_db_ = nullptr;
+  MatchGait match_{};
+  MatchGaitOutput match_out_{};
+  bool match_imbalanced_ = false;  // the previous tick's balance test, the gait's guard
   bool calibrated_ = false;
   bool first_step_ = true;
 };

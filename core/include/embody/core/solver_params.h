@@ -21,6 +21,15 @@ enum class CalibrationMode : std::uint8_t {
   fixed_avatar_ground_offset = 1,
 };
 
+// Which gait moves the lower body (docs/motion-matching.md).
+enum class GaitMode : std::uint8_t {
+  // The rules: the paper's Algorithms 1-5, with the [embody] gait switches when they are set.
+  rules = 0,
+  // Motion matching: the lower body drawn from a database of captured frames (match_gait.h). Needs
+  // BodySolver::set_motion_database before calibrate.
+  match = 1,
+};
+
 struct SolverParams {
   // --- Calibration ------------------------------------------------------------------------------
   CalibrationMode calibration_mode = CalibrationMode::scale_to_user;
@@ -255,10 +264,31 @@ struct SolverParams {
   float elbow_from_controller = 0.f;
   float elbow_pole_tau_s = 0.f;  // low-pass of that pole, seconds (0: none)
 
+  // --- Match gait (gait_mode == match; match_gait.h, docs/motion-matching.md)
+  // ---------------------
+  GaitMode gait_mode = GaitMode::rules;
+  // Seconds between searches; the matched clip plays on in between (and a search also happens
+  // when it ends).
+  float match_search_interval_s = 0.1f;
+  // A frame is a candidate only with at least this much of its clip left to play, seconds.
+  float match_min_play_s = 0.2f;
+  // Half-life of the inertialization offset after a jump to another frame, seconds (0: pop).
+  float match_blend_halflife_s = 0.1f;
+  // Half-life of a released foot's offset from the captured foot, seconds (0: snap).
+  float match_foot_halflife_s = 0.05f;
+  // A planted foot more than this from where the played frame has it (horizontally, metres) is
+  // released: the feet follow the match instead of staying behind.
+  float match_unlock_m = 0.3f;
+  // A foot released by a guard (the drift above or the balance test) stays in the air at least
+  // this long before the frame may plant it again, seconds.
+  float match_guard_swing_s = 0.2f;
+
   // The paper's values (FIELD.md §1 readings).
   static SolverParams seed() { return SolverParams{}; }
   // Our preset: the seed with the [embody] switches on (a later tuning pass fits them to mocap).
   static SolverParams embody();
+  // embody() with the match gait: the upper body of embody(), the lower body from captured motion.
+  static SolverParams match();
 };
 
 enum class ParamsError : std::uint8_t {
@@ -269,9 +299,10 @@ enum class ParamsError : std::uint8_t {
   bad_step_duration,   // max_step_duration_s <= 0 or reset_duration_s < 0
   bad_check_distance,  // check distances <= 0
   bad_calibration_mode,
-  out_of_range,  // a share or ratio outside its documented range (gait shares, leg slack,
-                 // trunk velocity feed-forward and its vertical share, lean share, elbow
-                 // guidance)
+  out_of_range,   // a share or ratio outside its documented range (gait shares, leg slack,
+                  // trunk velocity feed-forward and its vertical share, lean share, elbow
+                  // guidance)
+  bad_gait_mode,  // gait_mode is not a GaitMode enumerator
 };
 std::string_view to_string(ParamsError error);
 ParamsError validate(const SolverParams& params);

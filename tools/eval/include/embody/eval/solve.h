@@ -5,13 +5,15 @@
 #include <string_view>
 #include <vector>
 
+#include "embody/core/motion_database.h"
 #include "embody/core/skeleton.h"
 #include "embody/core/solver_params.h"
 #include "embody/eval/capture.h"
 
 namespace embody::eval {
 
-enum class SolverMode { kSeed, kEmbody };  // SolverParams::seed() / SolverParams::embody()
+// SolverParams::seed() / embody() / match() (the match gait needs a database: solve_capture's).
+enum class SolverMode { kSeed, kEmbody, kMatch };
 
 // The solved compared joints per tick (capture.joints' layout). Throws std::runtime_error naming
 // the clip when calibration fails or the solver rejects an input.
@@ -22,8 +24,11 @@ std::vector<JointPositions> solve_capture(const Capture& capture, SolverMode mod
 // protocol gives the network each subject's body shape.
 enum class BodyModel { kCalibrated, kMeasured };
 
+// `database` is the match gait's (GaitMode::match); it must not hold the capture's subject for a
+// held-out figure.
 std::vector<JointPositions> solve_capture(const Capture& capture, const core::SolverParams& params,
-                                          BodyModel body_model = BodyModel::kCalibrated);
+                                          BodyModel body_model = BodyModel::kCalibrated,
+                                          const core::MotionDatabase* database = nullptr);
 
 // The captured subject's body in the solver's terms: bone lengths (medians over the clip), the
 // ankles' height over a flat foot, the eyes' offset from the head joint, stacked upright into an

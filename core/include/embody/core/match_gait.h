@@ -1,0 +1,88 @@
+// The match gait: a lower body drawn from captured motion (motion matching; Clavet, GDC 2016;
+// Holden et al., "Learned Motion Matching", 2020). docs/motion-matching.md describes it.
+//
+// Every `match_search_interval_s` (and whenever the played clip ends) it searches the database
+// for the frame whose features best match what the headset shows now and the avatar's feet, and
+// plays the database on from there between searches. A jump to another frame is inertialized:
+// the difference between the old and the new pose decays with a half-life instead of popping. A
+// foot the captured frame has on the ground is planted where it is and held there (the legs' IK
+// reaches it: no sliding) until the frame lifts it, it drifts too far from where the captured
+// frame has it, or the paper's balance test says the body has left its support (Algorithm 1's
+// θ > trigger with both feet planted), which releases the foot farther from its captured spot.
+// Everything is scaled by the avatar's standing eye height and turned to the HMD's heading.
+//
+// One per avatar (BodySolver owns it); the database is shared. step() never allocates.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
+#include "embody/core/match_features.h"
+#include "embody/core/motion_database.h"
+
+namespace embody::core {
+
+struct SolverParams;
+
+// What the gait gives the limbs this tick, world space, metres.
+struct MatchGaitOutput {
+  glm::vec3 pelvis_ws{0.f};                     // the hip joints' midpoint
+  glm::vec3 pelvis_forward_ws{0.f, 0.f, -1.f};  // unit horizontal
+  std::array<glm::vec3, 2> knee_ws{};           // by side: the captured knees (IK poles)
+  std::array<glm::vec3, 2> ankle_ws{};          // the ankle joints' targets
+  std::array<glm::vec3, 2> toe_ws{};            // the toe joints (the feet's direction)
+  std::array<bool, 2> planted{};                // the foot is held where it was put down
+  std::array<bool, 2> lifted{};                 // this tick the foot was released
+  std::array<bool, 2> landed{};                 // this tick the foot was planted
+};
+
+class MatchGait {
+ public:
+  // Starts over: a still history at the standing pose, feet at `ankles_ws`, no frame yet (the
+  // first step() searches). `eye_height_m` is the avatar's standing eye height above `ground_y_m`.
+  void reset(float eye_height_m, float ground_y_m, const glm::vec3& hmd_ws,
+             const glm::quat& hmd_orientation_ws, const glm::vec3& left_wrist_ws,
+             const glm::vec3& right_wrist_ws, const std::array<glm::vec3, 2>& ankles_ws);
+
+  // One tick. `imbalanced` is the balance test of the previous tick (θ > trigger).
+  void step(const MotionDatabase& db, const SolverParams& params, float dt_s,
+            const glm::vec3& hmd_ws, const glm::quat& hmd_orientation_ws,
+            const glm::vec3& left_wrist_ws, const glm::vec3& right_wrist_ws, bool imbalanced,
+            MatchGaitOutput& out);
+
+  int frame() const { return frame_; }  // the database frame being played (-1: none)
+  std::uint32_t searches() const { return searches_; }  // searches since reset
+  std::uint32_t jumps() const { return jumps_; }        // searches that moved to another frame
+
+ private:
+  struct FootLock {
+    bool locked = false;
+    glm::vec3 lock_ws{0.f};    // the planted ankle
+    glm::vec3 offset_ws{0.f};  // released foot: its distance from the captured one, decaying
+    float swing_left_s = 0.f;  // released by a guard: stays in the air at least this long
+  };
+
+  MatchPose source_pose(const MotionDatabase& db) const;  // the played frame, interpolated
+  bool same_clip_near(const MotionDatabase& db, int other) const;
+
+  MatchFeatureHistory history_{};
+  float eye_height_m_ = 1.f;
+  float ground_y_m_ = 0.f;
+  glm::vec3 heading_ws_{0.f, 0.f, -1.f};
+  int frame_ = -1;
+  float fraction_ = 0.f;  // between frame_ and the next frame of its clip, in [0, 1)
+  float since_search_s_ = 0.f;
+  bool search_due_ = true;
+  MatchPose offset_{
+      glm::vec3(0.f),
+      glm::vec3(0.f)};  // inertialization: old pose - new pose at the last jump, decaying
+  std::array<glm::vec3, 2> ankles_ws_{};  // last output (the feet's features)
+  std::array<FootLock, 2> feet_{};
+  std::uint32_t searches_ = 0;
+  std::uint32_t jumps_ = 0;
+};
+
+}  // namespace embody::core

@@ -1,0 +1,231 @@
+// The match gait (docs/motion-matching.md): search, playback, inertialization, planted feet.
+#include "embody/core/match_gait.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <glm/geometric.hpp>
+
+#include "embody/core/solver_params.h"
+#include "embody/core/two_bone_ik.h"
+
+namespace embody::core {
+namespace {
+
+constexpr float kLn2 = 0.69314718f;
+// A best match in the played clip this close ahead of or behind the cursor is the same motion:
+// keep playing rather than jump (a jump of a frame or two is only noise).
+constexpr int kNearFrames = 3;
+
+glm::vec3 flat(const glm::vec3& v) {
+  return {v.x, 0.f, v.z};
+}
+
+// a + (b - a) t, or a + b s, field by field.
+MatchPose mix(const MatchPose& a, const MatchPose& b, float t) {
+  MatchPose r;
+  r.pelvis_hs = a.pelvis_hs + (b.pelvis_hs - a.pelvis_hs) * t;
+  r.pelvis_forward_hs = a.pelvis_forward_hs + (b.pelvis_forward_hs - a.pelvis_forward_hs) * t;
+  for (std::size_t s = 0; s < 2; ++s) {
+    r.knee_hs[s] = a.knee_hs[s] + (b.knee_hs[s] - a.knee_hs[s]) * t;
+    r.ankle_hs[s] = a.ankle_hs[s] + (b.ankle_hs[s] - a.ankle_hs[s]) * t;
+    r.toe_hs[s] = a.toe_hs[s] + (b.toe_hs[s] - a.toe_hs[s]) * t;
+    r.contact[s] = t < 0.5f ? a.contact[s] : b.contact[s];
+  }
+  return r;
+}
+
+MatchPose add_scaled(const MatchPose& a, const MatchPose& b, float s) {
+  MatchPose r = a;
+  r.pelvis_hs += b.pelvis_hs * s;
+  r.pelvis_forward_hs += b.pelvis_forward_hs * s;
+  for (std::size_t i = 0; i < 2; ++i) {
+    r.knee_hs[i] += b.knee_hs[i] * s;
+    r.ankle_hs[i] += b.ankle_hs[i] * s;
+    r.toe_hs[i] += b.toe_hs[i] * s;
+  }
+  return r;
+}
+
+// Every vector of `a` times s (the inertialization offset's decay; contacts are not offsets).
+MatchPose scaled(const MatchPose& a, float s) {
+  MatchPose r = a;
+  r.pelvis_hs *= s;
+  r.pelvis_forward_hs *= s;
+  for (std::size_t i = 0; i < 2; ++i) {
+    r.knee_hs[i] *= s;
+    r.ankle_hs[i] *= s;
+    r.toe_hs[i] *= s;
+  }
+  return r;
+}
+
+}  // namespace
+
+void MatchGait::reset(float eye_height_m, float ground_y_m, const glm::vec3& hmd_ws,
+                      const glm::quat& hmd_orientation_ws, const glm::vec3& left_wrist_ws,
+                      const glm::vec3& right_wrist_ws, const std::array<glm::vec3, 2>& ankles_ws) {
+  *this = MatchGait{};
+  eye_height_m_ = eye_height_m;
+  ground_y_m_ = ground_y_m;
+  heading_ws_ = hmd_heading(hmd_orientation_ws, glm::vec3(0.f, 0.f, -1.f));
+  history_.reset(hmd_ws, heading_ws_, left_wrist_ws, right_wrist_ws);
+  ankles_ws_ = ankles_ws;
+}
+
+MatchPose MatchGait::source_pose(const MotionDatabase& db) const {
+  const MatchPose& a = db.poses[std::size_t(frame_)];
+  if (fraction_ <= 0.f || db.frames_left[std::size_t(frame_)] == 0) {
+    return a;
+  }
+  return mix(a, db.poses[std::size_t(frame_) + 1], fraction_);
+}
+
+bool MatchGait::same_clip_near(const MotionDatabase& db, int other) const {
+  const int d = other - frame_;
+  if (d > kNearFrames || d < -kNearFrames) {
+    return false;
+  }
+  // Frames of one clip are consecutive: `other` is in frame_'s clip when the frames left agree.
+  return db.frames_left[std::size_t(other)] + d == db.frames_left[std::size_t(frame_)];
+}
+
+void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s,
+                     const glm::vec3& hmd_ws, const glm::quat& hmd_orientation_ws,
+                     const glm::vec3& left_wrist_ws, const glm::vec3& right_wrist_ws,
+                     bool imbalanced, MatchGaitOutput& out) {
+  heading_ws_ = hmd_heading(hmd_orientation_ws, heading_ws_);
+  history_.push(dt_s, hmd_ws, heading_ws_, left_wrist_ws, right_wrist_ws);
+
+  // Playback: the cursor moves through the clip at the database's rate.
+  if (frame_ >= 0) {
+    fraction_ += dt_s * db.frame_rate_hz;
+    while (fraction_ >= 1.f) {
+      if (db.frames_left[std::size_t(frame_)] == 0) {
+        fraction_ = 0.f;
+        search_due_ = true;  // the clip ended: find where to go on
+        break;
+      }
+      ++frame_;
+      fraction_ -= 1.f;
+    }
+  }
+  since_search_s_ += dt_s;
+  if (since_search_s_ >= p.match_search_interval_s) {
+    search_due_ = true;
+  }
+
+  if (search_due_) {
+    float raw[kMatchFeatureCount];
+    float query[kMatchFeatureCount];
+    history_.features(eye_height_m_, ground_y_m_, ankles_ws_, raw);
+    standardise_query(db, raw, query);
+    const int min_left = std::max(1, int(p.match_min_play_s * db.frame_rate_hz));
+    const float current = frame_ >= 0 && db.frames_left[std::size_t(frame_)] >= min_left
+                              ? frame_cost(db, frame_, query)
+                              : std::numeric_limits<float>::infinity();
+    const MatchResult best = search(db, query, min_left, current);
+    ++searches_;
+    if (best.frame >= 0 && (frame_ < 0 || !same_clip_near(db, best.frame))) {
+      if (frame_ >= 0) {
+        // Inertialization: carry the difference between where the pose was and where the new
+        // frame starts, and let it decay (the output stays continuous across the jump).
+        const MatchPose old_pose = add_scaled(source_pose(db), offset_, 1.f);
+        offset_ = add_scaled(old_pose, db.poses[std::size_t(best.frame)], -1.f);
+        ++jumps_;
+      }
+      frame_ = best.frame;
+      fraction_ = 0.f;
+    }
+    if (frame_ < 0) {
+      frame_ = 0;  // nothing is searchable (every clip shorter than min_left): play from the start
+    }
+    since_search_s_ = 0.f;
+    search_due_ = false;
+  }
+
+  const float decay = p.match_blend_halflife_s > 0.f
+                          ? exp_of_nonpositive(-kLn2 * dt_s / p.match_blend_halflife_s)
+                          : 0.f;
+  offset_ = scaled(offset_, decay);
+  const MatchPose source = source_pose(db);
+  const MatchPose pose = add_scaled(source, offset_, 1.f);
+
+  // Heading space -> world: x along the user's right, z along the heading, scaled to the avatar.
+  const glm::vec3 forward = heading_ws_;
+  const glm::vec3 right{-forward.z, 0.f, forward.x};
+  const float h = eye_height_m_;
+  const auto horizontal_ws = [&](const glm::vec3& v) {
+    return glm::vec3(hmd_ws.x, 0.f, hmd_ws.z) + (right * v.x + forward * v.z) * h;
+  };
+  const auto on_ground_ws = [&](const glm::vec3& v) {
+    glm::vec3 w = horizontal_ws(v);
+    w.y = ground_y_m_ + v.y * h;
+    return w;
+  };
+  out.pelvis_ws = horizontal_ws(pose.pelvis_hs);
+  out.pelvis_ws.y = hmd_ws.y + pose.pelvis_hs.y * h;
+  {
+    const glm::vec3 f = right * pose.pelvis_forward_hs.x + forward * pose.pelvis_forward_hs.z;
+    const float length = std::sqrt(f.x * f.x + f.z * f.z);
+    out.pelvis_forward_ws = length > 1e-4f ? glm::vec3(f.x / length, 0.f, f.z / length) : forward;
+  }
+
+  // Planted feet: held where they were put down until the frame lifts them or a guard does.
+  out.lifted = {false, false};
+  out.landed = {false, false};
+  std::array<glm::vec3, 2> target_ws{};
+  for (std::size_t s = 0; s < 2; ++s) {
+    target_ws[s] = on_ground_ws(pose.ankle_hs[s]);
+  }
+  if (imbalanced && feet_[0].locked && feet_[1].locked) {
+    // The paper's balance test (Algorithm 1): the centre of mass has left the support with both
+    // feet down, so one must step: the one farther from where the captured frame has it.
+    const float d0 = glm::length(flat(feet_[0].lock_ws - target_ws[0]));
+    const float d1 = glm::length(flat(feet_[1].lock_ws - target_ws[1]));
+    FootLock& foot = feet_[d0 >= d1 ? 0 : 1];
+    foot.locked = false;
+    foot.offset_ws = foot.lock_ws - target_ws[d0 >= d1 ? 0 : 1];
+    foot.swing_left_s = p.match_guard_swing_s;
+    out.lifted[d0 >= d1 ? 0 : 1] = true;
+  }
+  const float foot_decay = p.match_foot_halflife_s > 0.f
+                               ? exp_of_nonpositive(-kLn2 * dt_s / p.match_foot_halflife_s)
+                               : 0.f;
+  for (std::size_t s = 0; s < 2; ++s) {
+    FootLock& foot = feet_[s];
+    const bool contact = source.contact[s] >= 0.5f;
+    glm::vec3 ankle;
+    if (foot.locked) {
+      const bool drifted = glm::length(flat(foot.lock_ws - target_ws[s])) > p.match_unlock_m;
+      if (!contact || drifted) {
+        foot.locked = false;
+        foot.offset_ws = foot.lock_ws - target_ws[s];
+        foot.swing_left_s = drifted ? p.match_guard_swing_s : 0.f;
+        out.lifted[s] = true;
+      }
+    }
+    if (foot.locked) {
+      ankle = foot.lock_ws;
+    } else {
+      foot.offset_ws *= foot_decay;
+      ankle = target_ws[s] + foot.offset_ws;
+      foot.swing_left_s = std::max(0.f, foot.swing_left_s - dt_s);
+      if (contact && foot.swing_left_s <= 0.f && !out.lifted[s]) {
+        foot.locked = true;
+        foot.lock_ws = ankle;
+        foot.offset_ws = glm::vec3(0.f);
+        out.landed[s] = true;
+      }
+    }
+    const glm::vec3 shift = ankle - target_ws[s];
+    out.ankle_ws[s] = ankle;
+    out.knee_ws[s] = on_ground_ws(pose.knee_hs[s]) + shift;
+    out.toe_ws[s] = on_ground_ws(pose.toe_hs[s]) + shift;
+    out.planted[s] = foot.locked;
+    ankles_ws_[s] = ankle;
+  }
+}
+
+}  // namespace embody::core

@@ -1,0 +1,232 @@
+// The match gait inside BodySolver: it plays the motion the headset shows, holds planted feet,
+// blends jumps, scales to the avatar, and is deterministic.
+#include <cmath>
+#include <cstring>
+
+#include <embody_test_matchers.h>
+
+#include <embody/core/body_solver.h>
+
+#include "match_test_util.h"
+
+namespace embody::core {
+namespace {
+
+using test::standing_input;
+
+struct Matched {
+  MotionDatabaseStorage storage = test::synthetic_database();
+  MotionDatabase db = storage.view();
+  BodySolver solver;
+  explicit Matched(float eye_height_m = test::kEyeHeightM,
+                   SolverParams params = SolverParams::match()) {
+    solver.set_motion_database(&db);
+    EXPECT_EQ(solver.calibrate(BodyProfile::average_male(), params,
+                               standing_input(0.f, 0.f, 0.f, eye_height_m)),
+              CalibrationError::ok);
+  }
+};
+
+// The synthetic walk's HMD (as the database's walking clip has it) at tick i.
+TrackingInput walking_input(int tick, float speed_mps, float eye_height_m = test::kEyeHeightM) {
+  const float t = float(tick) / 60.f;
+  TrackingInput in = standing_input(0.f, -speed_mps * t, 0.f, eye_height_m);
+  in.hmd.position_ws.y += 0.02f * std::sin(t * 4.f * 3.14159265f) * std::fabs(speed_mps);
+  in.left_controller.position_ws.y = in.hmd.position_ws.y - 0.78f;
+  in.right_controller.position_ws.y = in.hmd.position_ws.y - 0.78f;
+  return in;
+}
+
+TEST(MatchGait, CalibrationRefusesTheMatchGaitWithoutADatabase) {
+  BodySolver solver;
+  EXPECT_EQ(solver.calibrate(BodyProfile::average_male(), SolverParams::match(), standing_input()),
+            CalibrationError::no_motion_database);
+  EXPECT_FALSE(solver.calibrated());
+  const MotionDatabase empty;
+  solver.set_motion_database(&empty);
+  EXPECT_EQ(solver.calibrate(BodyProfile::average_male(), SolverParams::match(), standing_input()),
+            CalibrationError::no_motion_database);
+  EXPECT_EQ(to_string(CalibrationError::no_motion_database), "no_motion_database");
+}
+
+TEST(MatchGait, StandingPlaysTheStandingClipWithBothFeetPlanted) {
+  Matched m;
+  SolveOutput out;
+  for (int tick = 0; tick < 120; ++tick) {
+    ASSERT_EQ(m.solver.step(1.f / 60.f, standing_input(), out), InputError::ok);
+  }
+  EXPECT_LT(m.solver.match_gait().frame(), test::kWalkClipStart);
+  EXPECT_EQ(out.feet[0].state, FootState::planted);
+  EXPECT_EQ(out.feet[1].state, FootState::planted);
+  EXPECT_TRUE(test::all_finite(out));
+}
+
+TEST(MatchGait, WalkingPlaysTheWalkAndPlantedFeetNeverSlide) {
+  Matched m;
+  SolveOutput out;
+  std::array<glm::vec3, 2> planted_at{};
+  std::array<bool, 2> was_planted{};
+  int walk_ticks = 0, landings = 0, planted_ticks = 0;
+  for (int tick = 0; tick < 240; ++tick) {
+    ASSERT_EQ(m.solver.step(1.f / 60.f, walking_input(tick, 1.2f), out), InputError::ok);
+    const int frame = m.solver.match_gait().frame();
+    walk_ticks += frame >= test::kWalkClipStart && frame < test::kBackwardsClipStart;
+    for (int s = 0; s < 2; ++s) {
+      const bool planted = out.feet[s].state == FootState::planted;
+      if (planted && was_planted[s]) {
+        // Held by IK where it was put down: not a millimetre of slide.
+        EXPECT_VEC3_NEAR(out.feet[s].position_ws, planted_at[s], 1e-6f);
+        ++planted_ticks;
+      }
+      if (planted && !was_planted[s]) {
+        planted_at[s] = out.feet[s].position_ws;
+      }
+      was_planted[s] = planted;
+    }
+    for (int e = 0; e < out.event_count; ++e) {
+      landings += out.events[e].kind == StepEventKind::step_landed;
+    }
+  }
+  EXPECT_GT(walk_ticks, 200);  // after the first search or two, the walking clip
+  EXPECT_GE(landings, 5);      // 4 s at two steps a second
+  EXPECT_GT(planted_ticks, 150);
+  // The feet came along: both within a stride of the pelvis.
+  for (int s = 0; s < 2; ++s) {
+    EXPECT_LT(glm::length(glm::vec2(out.feet[s].position_ws.x - out.world[0].position.x,
+                                    out.feet[s].position_ws.z - out.world[0].position.z)),
+              0.8f);
+  }
+}
+
+TEST(MatchGait, AJumpToAnotherClipIsBlendedNotPopped) {
+  // Stand, then walk, then stand: every switch of clip is inertialized.
+  for (const float halflife : {0.f, 0.1f}) {
+    SolverParams params = SolverParams::match();
+    params.match_blend_halflife_s = halflife;
+    Matched m(test::kEyeHeightM, params);
+    SolveOutput out;
+    float largest_jump = 0.f;
+    glm::vec3 previous{0.f};
+    for (int tick = 0; tick < 300; ++tick) {
+      const TrackingInput in = tick < 60    ? standing_input()
+                               : tick < 240 ? walking_input(tick - 60, 1.2f)
+                                            : walking_input(180, 1.2f);
+      ASSERT_EQ(m.solver.step(1.f / 60.f, in, out), InputError::ok);
+      // The pelvis relative to the head: what the match decides (the head itself moves).
+      const glm::vec3 pelvis = out.world[0].position - in.hmd.position_ws;
+      if (tick > 0) {
+        largest_jump = std::max(largest_jump, glm::length(pelvis - previous));
+      }
+      previous = pelvis;
+    }
+    EXPECT_GE(m.solver.match_gait().jumps(), 2u);
+    if (halflife > 0.f) {
+      EXPECT_LT(largest_jump, 0.02f);  // 2 cm per tick at most
+    } else {
+      EXPECT_GT(largest_jump, 0.04f);  // the synthetic clips' pelvis poses differ by ~5-8 cm
+    }
+  }
+}
+
+TEST(MatchGait, ThePoseScalesWithTheAvatarsEyeHeight) {
+  std::array<float, 2> pelvis_height{};
+  for (int i = 0; i < 2; ++i) {
+    const float eye = i == 0 ? 1.3f : 1.8f;
+    Matched m(eye);
+    SolveOutput out;
+    for (int tick = 0; tick < 30; ++tick) {
+      ASSERT_EQ(m.solver.step(1.f / 60.f, standing_input(0.f, 0.f, 0.f, eye), out), InputError::ok);
+    }
+    pelvis_height[std::size_t(i)] = 0.5f * (out.world[index_of(Joint::left_upper_leg)].position.y +
+                                            out.world[index_of(Joint::right_upper_leg)].position.y);
+  }
+  // The captured pelvis is 0.72 m below 1.63 m eyes: 0.558 of the eye height up.
+  EXPECT_NEAR(pelvis_height[0], 1.3f * (1.f - 0.72f / 1.63f), 1e-3f);
+  EXPECT_NEAR(pelvis_height[1], 1.8f * (1.f - 0.72f / 1.63f), 1e-3f);
+}
+
+TEST(MatchGait, AFootLeftFarBehindIsReleasedByEitherGuard) {
+  // Only standing in the database: a glide (thumbstick locomotion) finds no walk to play. The
+  // frame keeps both feet on the ground, so only the guards move them: the drift from the
+  // captured spot, and the paper's balance test (theta_trigger_rad above pi turns it off).
+  MotionDatabaseBuilder builder;
+  test::add_synthetic_clip(test::synthetic_walk(0.f, 0.f, 2.f), builder);
+  const MotionDatabaseStorage storage = builder.build({}, 60.f);
+  const MotionDatabase db = storage.view();
+  struct Guards {
+    float unlock_m, theta_trigger_rad;
+  };
+  for (const Guards guards : {Guards{100.f, 4.f}, Guards{0.3f, 4.f}, Guards{100.f, 0.17f}}) {
+    SolverParams params = SolverParams::match();
+    params.match_unlock_m = guards.unlock_m;
+    params.theta_trigger_rad = guards.theta_trigger_rad;
+    BodySolver solver;
+    solver.set_motion_database(&db);
+    ASSERT_EQ(solver.calibrate(BodyProfile::average_male(), params, standing_input()),
+              CalibrationError::ok);
+    SolveOutput out;
+    for (int tick = 0; tick < 120; ++tick) {
+      ASSERT_EQ(solver.step(1.f / 60.f, standing_input(0.f, -float(tick) / 120.f), out),
+                InputError::ok);
+    }
+    for (int tick = 0; tick < 60; ++tick) {
+      ASSERT_EQ(solver.step(1.f / 60.f, standing_input(0.f, -1.f), out), InputError::ok);
+    }
+    const float behind = std::max(out.feet[0].position_ws.z, out.feet[1].position_ws.z) + 1.f;
+    if (guards.unlock_m > 10.f && guards.theta_trigger_rad > 3.2f) {
+      EXPECT_GT(behind, 0.9f);  // the feet stayed where the user stood a metre ago
+    } else {
+      EXPECT_LT(behind, 0.35f);  // they stepped after the user
+    }
+  }
+}
+
+std::uint64_t fnv1a(std::uint64_t hash, float value) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &value, sizeof bits);
+  for (int i = 0; i < 4; ++i) {
+    hash ^= (bits >> (8 * i)) & 0xffu;
+    hash *= 0x100000001b3ull;
+  }
+  return hash;
+}
+
+// 10,000 ticks of the body_solver_test's scripted session (a circle walk, turns, crouches, a
+// controller lost now and then) with the match gait on the synthetic database.
+std::uint64_t run_scripted_match() {
+  Matched m;
+  SolveOutput out;
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (int tick = 0; tick < 10000; ++tick) {
+    const float t = float(tick) / 60.f;
+    const float angle = 0.25f * t;
+    TrackingInput in = standing_input(
+        1.5f * std::sin(angle), 1.5f * std::cos(angle) - 1.5f, -angle + 0.3f * std::sin(0.7f * t),
+        test::kEyeHeightM - 0.15f * (1.f + std::sin(0.2f * t)) * 0.5f);
+    if (tick % 1000 > 950) {
+      in.valid_mask = kHmdValid | kRightValid;
+    }
+    EXPECT_EQ(m.solver.step(1.f / 60.f, in, out), InputError::ok);
+    for (const JointTransform& j : out.world) {
+      h = fnv1a(fnv1a(fnv1a(h, j.position.x), j.position.y), j.position.z);
+      h = fnv1a(fnv1a(fnv1a(fnv1a(h, j.rotation.x), j.rotation.y), j.rotation.z), j.rotation.w);
+    }
+    for (const FootOutput& f : out.feet) {
+      h = fnv1a(h, float(f.state));
+    }
+    h = fnv1a(h, float(m.solver.match_gait().frame()));
+  }
+  return h;
+}
+
+// The committed hash of the match preset. It changes whenever the match gait's arithmetic (or the
+// synthetic database) changes; update it deliberately and say why in the commit.
+TEST(MatchGait, TenThousandScriptedTicksMatchTheCommittedHash) {
+  const std::uint64_t first = run_scripted_match();
+  EXPECT_EQ(first, run_scripted_match());
+  constexpr std::uint64_t kExpected = 0x27b47781ce95c78dull;
+  EXPECT_EQ(first, kExpected) << std::hex << "got 0x" << first;
+}
+
+}  // namespace
+}  // namespace embody::core
