@@ -75,20 +75,30 @@ void MatchGait::reset(float eye_height_m, float ground_y_m, const glm::vec3& hmd
 }
 
 MatchPose MatchGait::source_pose(const MotionDatabase& db) const {
-  const MatchPose& a = db.poses[std::size_t(frame_)];
-  if (fraction_ <= 0.f || db.frames_left[std::size_t(frame_)] == 0) {
-    return a;
+  MatchPose sum = scaled(db.poses[std::size_t(frames_[0])], 0.f);
+  float contact[2] = {0.f, 0.f};
+  for (int c = 0; c < count_; ++c) {
+    const auto frame = std::size_t(frames_[std::size_t(c)]);
+    const MatchPose& a = db.poses[frame];
+    const MatchPose pose =
+        fraction_ <= 0.f || db.frames_left[frame] == 0 ? a : mix(a, db.poses[frame + 1], fraction_);
+    sum = add_scaled(sum, pose, 1.f);
+    contact[0] += pose.contact[0];
+    contact[1] += pose.contact[1];
   }
-  return mix(a, db.poses[std::size_t(frame_) + 1], fraction_);
+  const float inv = 1.f / float(count_);
+  MatchPose mean = scaled(sum, inv);
+  // A foot is on the ground when most candidates have it there.
+  mean.contact = {contact[0] * inv, contact[1] * inv};
+  return mean;
 }
 
-bool MatchGait::same_clip_near(const MotionDatabase& db, int other) const {
-  const int d = other - frame_;
-  if (d > kNearFrames || d < -kNearFrames) {
-    return false;
-  }
-  // Frames of one clip are consecutive: `other` is in frame_'s clip when the frames left agree.
-  return db.frames_left[std::size_t(other)] + d == db.frames_left[std::size_t(frame_)];
+// Frames of one clip are consecutive: `a` and `b` (within kNearFrames) are in one clip when their
+// frames left agree.
+bool same_clip_near(const MotionDatabase& db, int a, int b) {
+  const int d = b - a;
+  return d <= kNearFrames && d >= -kNearFrames &&
+         db.frames_left[std::size_t(b)] + d == db.frames_left[std::size_t(a)];
 }
 
 void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s,
@@ -98,17 +108,19 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
   heading_ws_ = hmd_heading(hmd_orientation_ws, heading_ws_);
   history_.push(dt_s, hmd_ws, heading_ws_, left_wrist_ws, right_wrist_ws);
 
-  // Playback: the cursor moves through the clip at the database's rate.
-  if (frame_ >= 0) {
+  // Playback: the cursors move through their clips at the database's rate.
+  if (count_ > 0) {
     fraction_ += dt_s * db.frame_rate_hz;
     while (fraction_ >= 1.f) {
-      if (db.frames_left[std::size_t(frame_)] == 0) {
-        fraction_ = 0.f;
-        search_due_ = true;  // the clip ended: find where to go on
-        break;
-      }
-      ++frame_;
       fraction_ -= 1.f;
+      for (int c = 0; c < count_; ++c) {
+        int& frame = frames_[std::size_t(c)];
+        if (db.frames_left[std::size_t(frame)] > 0) {
+          ++frame;
+        } else {
+          search_due_ = true;  // a clip ended: find where to go on (it holds its last frame)
+        }
+      }
     }
   }
   since_search_s_ += dt_s;
@@ -122,24 +134,40 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
     history_.features(eye_height_m_, ground_y_m_, ankles_ws_, raw);
     standardise_query(db, raw, query);
     const int min_left = std::max(1, int(p.match_min_play_s * db.frame_rate_hz));
-    const float current = frame_ >= 0 && db.frames_left[std::size_t(frame_)] >= min_left
-                              ? frame_cost(db, frame_, query)
-                              : std::numeric_limits<float>::infinity();
-    const MatchResult best = search(db, query, min_left, current);
+    MatchResult best[kMatchMaxCandidates];
+    const int found = search_best(db, query, min_left, int(p.match_candidates), best);
     ++searches_;
-    if (best.frame >= 0 && (frame_ < 0 || !same_clip_near(db, best.frame))) {
-      if (frame_ >= 0) {
-        // Inertialization: carry the difference between where the pose was and where the new
-        // frame starts, and let it decay (the output stays continuous across the jump).
-        const MatchPose old_pose = add_scaled(source_pose(db), offset_, 1.f);
-        offset_ = add_scaled(old_pose, db.poses[std::size_t(best.frame)], -1.f);
-        ++jumps_;
+    if (found > 0) {
+      std::array<int, kMatchMaxCandidates> next{};
+      bool changed = found != count_;
+      for (int c = 0; c < found; ++c) {
+        next[std::size_t(c)] = best[c].frame;
+        // A candidate a frame or two from one already playing is that one: keep playing it.
+        for (int o = 0; o < count_; ++o) {
+          if (same_clip_near(db, frames_[std::size_t(o)], best[c].frame)) {
+            next[std::size_t(c)] = frames_[std::size_t(o)];
+            break;
+          }
+        }
+        changed = changed || next[std::size_t(c)] != frames_[std::size_t(c)];
       }
-      frame_ = best.frame;
-      fraction_ = 0.f;
-    }
-    if (frame_ < 0) {
-      frame_ = 0;  // nothing is searchable (every clip shorter than min_left): play from the start
+      if (changed) {
+        if (count_ > 0) {
+          // Inertialization: carry the difference between where the pose was and where the new
+          // frames start, and let it decay (the output stays continuous across the jump).
+          const MatchPose old_pose = add_scaled(source_pose(db), offset_, 1.f);
+          frames_ = next;
+          count_ = found;
+          offset_ = add_scaled(old_pose, source_pose(db), -1.f);
+          ++jumps_;
+        } else {
+          frames_ = next;
+          count_ = found;
+        }
+      }
+    } else if (count_ == 0) {
+      frames_[0] = 0;  // nothing is searchable (every clip shorter than min_left): play frame 0
+      count_ = 1;
     }
     since_search_s_ = 0.f;
     search_due_ = false;

@@ -42,6 +42,20 @@ void fill_boxes(const std::vector<float>& features, int frames, int box, std::ve
   }
 }
 
+// Keeps `best` (count of k) sorted by cost, ties by lower frame: inserts (frame, cost) if it
+// beats the worst kept.
+void keep_best(MatchResult* best, int& count, int k, int frame, float cost) {
+  if (count == k && !(cost < best[k - 1].cost)) {
+    return;
+  }
+  int at = count < k ? count++ : k - 1;
+  while (at > 0 && cost < best[at - 1].cost) {
+    best[at] = best[at - 1];
+    --at;
+  }
+  best[at] = MatchResult{frame, cost};
+}
+
 }  // namespace
 
 bool valid(const MotionDatabase& db) {
@@ -104,6 +118,47 @@ MatchResult search(const MotionDatabase& db, const float* query, int min_frames_
     best.cost = std::numeric_limits<float>::infinity();
   }
   return best;
+}
+
+int search_best(const MotionDatabase& db, const float* query, int min_frames_left, int k,
+                MatchResult* out) {
+  k = std::clamp(k, 1, kMatchMaxCandidates);
+  int count = 0;
+  const auto bound = [&] {
+    return count < k ? std::numeric_limits<float>::infinity() : out[k - 1].cost;
+  };
+  for (int large = 0; large * kMatchLargeBox < db.frame_count; ++large) {
+    const std::size_t lb = std::size_t(large) * F;
+    if (box_cost(query, &db.large_min[lb], &db.large_max[lb]) >= bound()) {
+      continue;
+    }
+    const int small_end = std::min((large + 1) * kMatchLargeBox, db.frame_count);
+    for (int first = large * kMatchLargeBox; first < small_end; first += kMatchSmallBox) {
+      const std::size_t sb = std::size_t(first / kMatchSmallBox) * F;
+      if (box_cost(query, &db.small_min[sb], &db.small_max[sb]) >= bound()) {
+        continue;
+      }
+      const int end = std::min(first + kMatchSmallBox, db.frame_count);
+      for (int i = first; i < end; ++i) {
+        if (db.frames_left[std::size_t(i)] >= min_frames_left) {
+          keep_best(out, count, k, i, frame_cost(db, i, query));
+        }
+      }
+    }
+  }
+  return count;
+}
+
+int search_best_brute_force(const MotionDatabase& db, const float* query, int min_frames_left,
+                            int k, MatchResult* out) {
+  k = std::clamp(k, 1, kMatchMaxCandidates);
+  int count = 0;
+  for (int i = 0; i < db.frame_count; ++i) {
+    if (db.frames_left[std::size_t(i)] >= min_frames_left) {
+      keep_best(out, count, k, i, frame_cost(db, i, query));
+    }
+  }
+  return count;
 }
 
 MatchResult search_brute_force(const MotionDatabase& db, const float* query, int min_frames_left,

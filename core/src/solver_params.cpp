@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "embody/core/motion_database.h"
+
 namespace embody::core {
 
 SolverParams SolverParams::embody() {
@@ -138,6 +140,7 @@ constexpr SolverParamFloat kFloatFields[] = {
     EMBODY_FLOAT_FIELD(elbow_from_controller),
     EMBODY_FLOAT_FIELD(elbow_pole_tau_s),
     EMBODY_FLOAT_FIELD(match_search_interval_s),
+    EMBODY_FLOAT_FIELD(match_candidates),
     EMBODY_FLOAT_FIELD(match_min_play_s),
     EMBODY_FLOAT_FIELD(match_blend_halflife_s),
     EMBODY_FLOAT_FIELD(match_foot_halflife_s),
@@ -227,7 +230,8 @@ ParamsError validate(const SolverParams& p) {
   if (p.gait_swing_share <= 0.f || p.gait_swing_share > 1.f || p.gait_stance_lead_share > 2.f ||
       p.leg_slack_ratio > 0.1f || p.trunk_velocity_feedforward > 1.f ||
       p.crouch_max_lean_share >= 1.f || p.elbow_from_controller > 1.f ||
-      p.trunk_feedforward_vertical_share > 1.f) {
+      p.trunk_feedforward_vertical_share > 1.f || p.match_candidates < 1.f ||
+      p.match_candidates > float(kMatchMaxCandidates)) {
     return ParamsError::out_of_range;
   }
   return ParamsError::ok;

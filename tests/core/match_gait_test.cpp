@@ -224,7 +224,7 @@ std::uint64_t run_scripted_match() {
 TEST(MatchGait, TenThousandScriptedTicksMatchTheCommittedHash) {
   const std::uint64_t first = run_scripted_match();
   EXPECT_EQ(first, run_scripted_match());
-  constexpr std::uint64_t kExpected = 0x27b47781ce95c78dull;
+  constexpr std::uint64_t kExpected = 0x755d8ad9c1c4121cull;
   EXPECT_EQ(first, kExpected) << std::hex << "got 0x" << first;
 }
 

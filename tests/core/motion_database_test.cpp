@@ -84,6 +84,18 @@ TEST(MotionDatabase, BoxSearchFindsExactlyWhatAScanOfEveryFrameFinds) {
       // Nothing beats its own cost.
       EXPECT_EQ(search(db, query, min_left, boxed.cost).frame, -1);
       found += boxed.frame >= 0;
+      // The eight best likewise, in order, the first of them the best.
+      MatchResult best[kMatchMaxCandidates], scanned_best[kMatchMaxCandidates];
+      ASSERT_EQ(search_best(db, query, min_left, 8, best), 8);
+      ASSERT_EQ(search_best_brute_force(db, query, min_left, 8, scanned_best), 8);
+      EXPECT_EQ(best[0].frame, boxed.frame);
+      for (int c = 0; c < 8; ++c) {
+        ASSERT_EQ(best[c].frame, scanned_best[c].frame);
+        ASSERT_EQ(best[c].cost, scanned_best[c].cost);
+        if (c > 0) {
+          EXPECT_LE(best[c - 1].cost, best[c].cost);
+        }
+      }
     }
   }
   EXPECT_EQ(found, 600);

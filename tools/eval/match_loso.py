@@ -40,7 +40,7 @@ def clips_in(paths):
     return files
 
 
-def run(eval_path, mode, clips, db_paths, subject, tick_hz, extra):
+def run(eval_path, mode, clips, db_paths, subject, tick_hz, extra, db_weights=None):
     with tempfile.NamedTemporaryFile(suffix=".json", delete=False) as f:
         out = f.name
     cmd = [eval_path, "--mode", mode, "--tick-hz", str(tick_hz), "--json", out] + extra
@@ -48,6 +48,8 @@ def run(eval_path, mode, clips, db_paths, subject, tick_hz, extra):
         for p in db_paths:
             cmd += ["--db", p]
         cmd += ["--db-exclude-subject", subject]
+        if db_weights:
+            cmd += ["--db-weights", db_weights]
     proc = subprocess.run(cmd + clips, capture_output=True, text=True)
     if proc.returncode != 0 or "warning" in proc.stderr:
         sys.exit(f"match_loso: {' '.join(cmd)} failed:\n{proc.stderr}")
@@ -68,6 +70,7 @@ def main():
     ap.add_argument("--modes", nargs="+", default=["seed", "embody", "match"])
     ap.add_argument("--tick-hz", type=float, default=60.0)
     ap.add_argument("--params", help="embody-eval --params FILE for every mode (overrides)")
+    ap.add_argument("--db-weights", help="embody-eval --db-weights FILE for the match mode")
     ap.add_argument("--json", help="write every clip's metrics per mode here")
     args = ap.parse_args()
 
@@ -79,7 +82,7 @@ def main():
         held = [c for c in clips if subject_of(c) == subject]
         for mode in args.modes:
             results[mode][subject] = run(args.eval, mode, held, args.clips, subject, args.tick_hz,
-                                         extra)
+                                         extra, args.db_weights)
 
     def column(mode, subject, key):
         rows = results[mode][subject] if subject else [

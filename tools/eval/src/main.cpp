@@ -36,6 +36,9 @@ options:
                       leave that subject's clips (cc_NNN_*, cmuNNN_*) out of the database; repeat.
                       Held-out figures need every evaluated clip's subject excluded (a warning
                       says when one is not)
+  --db-weights FILE.json
+                      the database's feature group weights by name (head_height, head_velocity,
+                      yaw_rate, hands, hand_velocity, feet; each 1 by default)
   --tick-hz HZ        solver tick rate; the capture is resampled to it (default 60)
   --body calibrated|measured
                       the avatar's body: calibrated = the default humanoid scaled to the eye
@@ -68,7 +71,7 @@ int main(int argc, char** argv) {
   std::string mode = "embody";
   std::string body = "calibrated";
   double tick_hz = 60.0;
-  std::string json_path, dump_path, params_path;
+  std::string json_path, dump_path, params_path, db_weights_path;
   bool print_params = false;
   std::vector<std::string> files, db_paths, db_excluded;
   for (int i = 1; i < argc; ++i) {
@@ -91,6 +94,12 @@ int main(int argc, char** argv) {
         return usage_error("--db takes a clip or a folder");
       }
       db_paths.emplace_back(v);
+    } else if (arg == "--db-weights") {
+      const char* v = value();
+      if (v == nullptr) {
+        return usage_error("--db-weights takes a JSON file name");
+      }
+      db_weights_path = v;
     } else if (arg == "--db-exclude-subject") {
       const char* v = value();
       if (v == nullptr) {
@@ -176,7 +185,14 @@ int main(int argc, char** argv) {
     }
     std::vector<std::string> used;
     try {
-      database = build_match_database(db_paths, db_excluded, tick_hz, {}, &used);
+      embody::core::MatchFeatureWeights weights;
+      if (!db_weights_path.empty()) {
+        std::ifstream in(db_weights_path);
+        const std::string text{std::istreambuf_iterator<char>(in),
+                               std::istreambuf_iterator<char>()};
+        weights = match_weights_json(text);
+      }
+      database = build_match_database(db_paths, db_excluded, tick_hz, weights, &used);
     } catch (const std::exception& e) {
       std::cerr << "embody-eval: database: " << e.what() << "\n";
       return 2;

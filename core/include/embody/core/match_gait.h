@@ -1,15 +1,17 @@
 // The match gait: a lower body drawn from captured motion (motion matching; Clavet, GDC 2016;
 // Holden et al., "Learned Motion Matching", 2020). docs/motion-matching.md describes it.
 //
-// Every `match_search_interval_s` (and whenever the played clip ends) it searches the database
-// for the frame whose features best match what the headset shows now and the avatar's feet, and
-// plays the database on from there between searches. A jump to another frame is inertialized:
-// the difference between the old and the new pose decays with a half-life instead of popping. A
-// foot the captured frame has on the ground is planted where it is and held there (the legs' IK
-// reaches it: no sliding) until the frame lifts it, it drifts too far from where the captured
-// frame has it, or the paper's balance test says the body has left its support (Algorithm 1's
-// θ > trigger with both feet planted), which releases the foot farther from its captured spot.
-// Everything is scaled by the avatar's standing eye height and turned to the HMD's heading.
+// Every `match_search_interval_s` (and whenever a played clip ends) it searches the database
+// for the `match_candidates` frames whose features best match what the headset shows now and the
+// avatar's feet, and plays each on from there between searches; the pose is their mean (from a
+// few minutes of capture one frame is a noisy guess, the mean of a few is a better one). A jump to
+// another frame is inertialized: the difference between the old and the new pose decays with a
+// half-life instead of popping. A foot the captured frame has on the ground is planted where it is
+// and held there (the legs' IK reaches it: no sliding) until the frame lifts it, it drifts too far
+// from where the captured frame has it, or the paper's balance test says the body has left its
+// support (Algorithm 1's θ > trigger with both feet planted), which releases the foot farther from
+// its captured spot. Everything is scaled by the avatar's standing eye height and turned to the
+// HMD's heading.
 //
 // One per avatar (BodySolver owns it); the database is shared. step() never allocates.
 #pragma once
@@ -53,7 +55,9 @@ class MatchGait {
             const glm::vec3& left_wrist_ws, const glm::vec3& right_wrist_ws, bool imbalanced,
             MatchGaitOutput& out);
 
-  int frame() const { return frame_; }  // the database frame being played (-1: none)
+  // The best candidate's frame being played (-1: none), and how many candidates play.
+  int frame() const { return count_ > 0 ? frames_[0] : -1; }
+  int candidates() const { return count_; }
   std::uint32_t searches() const { return searches_; }  // searches since reset
   std::uint32_t jumps() const { return jumps_; }        // searches that moved to another frame
 
@@ -65,15 +69,16 @@ class MatchGait {
     float swing_left_s = 0.f;  // released by a guard: stays in the air at least this long
   };
 
-  MatchPose source_pose(const MotionDatabase& db) const;  // the played frame, interpolated
-  bool same_clip_near(const MotionDatabase& db, int other) const;
+  // The played frames, interpolated, averaged.
+  MatchPose source_pose(const MotionDatabase& db) const;
 
   MatchFeatureHistory history_{};
   float eye_height_m_ = 1.f;
   float ground_y_m_ = 0.f;
   glm::vec3 heading_ws_{0.f, 0.f, -1.f};
-  int frame_ = -1;
-  float fraction_ = 0.f;  // between frame_ and the next frame of its clip, in [0, 1)
+  std::array<int, kMatchMaxCandidates> frames_{-1};  // [0, count_): the played frames
+  int count_ = 0;
+  float fraction_ = 0.f;  // between each frame and the next frame of its clip, in [0, 1)
   float since_search_s_ = 0.f;
   bool search_due_ = true;
   MatchPose offset_{

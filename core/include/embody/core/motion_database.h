@@ -93,9 +93,16 @@ struct MatchResult {
 // allocates.
 MatchResult search(const MotionDatabase& db, const float* query, int min_frames_left,
                    float cost_to_beat = std::numeric_limits<float>::infinity());
+// The `k` lowest-cost frames (at most kMatchMaxCandidates), best first, into `out`; returns how
+// many it found (fewer when fewer frames are searchable). Exact, like search().
+inline constexpr int kMatchMaxCandidates = 8;
+int search_best(const MotionDatabase& db, const float* query, int min_frames_left, int k,
+                MatchResult* out);
 // The same by scanning every frame: the reference the tests hold search() to.
 MatchResult search_brute_force(const MotionDatabase& db, const float* query, int min_frames_left,
                                float cost_to_beat = std::numeric_limits<float>::infinity());
+int search_best_brute_force(const MotionDatabase& db, const float* query, int min_frames_left,
+                            int k, MatchResult* out);
 
 // Relative weights of the feature groups, applied after standardisation (each feature of a group
 // is multiplied by the group's weight, so a group's share of the distance grows with its square).

@@ -270,6 +270,8 @@ struct SolverParams {
   // Seconds between searches; the matched clip plays on in between (and a search also happens
   // when it ends).
   float match_search_interval_s = 0.1f;
+  // How many best-matching frames play at once; the pose is their mean (1..8).
+  float match_candidates = 8.f;
   // A frame is a candidate only with at least this much of its clip left to play, seconds.
   float match_min_play_s = 0.2f;
   // Half-life of the inertialization offset after a jump to another frame, seconds (0: pop).

@@ -23,6 +23,10 @@ std::string subject_of(std::string_view path);
 // (Capture::eye_height_m, the solver's calibration height) is the unit of length.
 void add_capture(const Capture& capture, core::MotionDatabaseBuilder& builder);
 
+// Feature group weights from a JSON object by MatchFeatureWeights' field names, e.g.
+// {"feet": 0.5}; the others keep their defaults. Throws std::runtime_error naming a bad field.
+core::MatchFeatureWeights match_weights_json(std::string_view json_text);
+
 // Reads every clip (BVH files, or folders of them) whose subject is not in `exclude_subjects`,
 // at `tick_hz`, and builds the database. `used` gets the clips it took. Throws BvhError for a
 // clip it cannot read.
