@@ -1,8 +1,16 @@
 // Google Benchmark of the whole per-avatar tick (BodySolver::step) over a scripted session, for 1,
 // 64 and 4,096 avatars. Reports ns_per_avatar_tick. bench/README.md has the figures.
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
+
+#ifdef EMBODY_BENCH_MATCH
+#include "embody/eval/match_database.h"
+#endif
 
 #include "scripted_session.h"
 
@@ -10,16 +18,43 @@ namespace {
 
 using namespace embody;
 
-void BM_AvatarTick(benchmark::State& state) {
+#ifdef EMBODY_BENCH_MATCH
+// The match gait's database, built once: data/mocap (and data/mocap/corpus when present) plus any
+// folders in EMBODY_MATCH_DB (colon-separated).
+const core::MotionDatabase& match_database() {
+  static const core::MotionDatabaseStorage storage = [] {
+    std::vector<std::string> dirs = {EMBODY_MOCAP_DIR};
+    if (std::filesystem::is_directory(EMBODY_MOCAP_DIR "/corpus")) {
+      dirs.emplace_back(EMBODY_MOCAP_DIR "/corpus");
+    }
+    if (const char* extra = std::getenv("EMBODY_MATCH_DB")) {
+      std::string list = extra;
+      for (std::size_t at = 0; at <= list.size();) {
+        const std::size_t end = std::min(list.find(':', at), list.size());
+        if (end > at) {
+          dirs.push_back(list.substr(at, end - at));
+        }
+        at = end + 1;
+      }
+    }
+    return eval::build_match_database(dirs, {}, 60.0, {});
+  }();
+  static const core::MotionDatabase view = storage.view();
+  return view;
+}
+#endif
+
+void run_avatar_ticks(benchmark::State& state, const core::SolverParams& params,
+                      const core::MotionDatabase* database) {
   const int avatars = int(state.range(0));
   const std::vector<core::TrackingInput> session = bench::scripted_session();
   const int length = int(session.size());
   std::vector<core::BodySolver> solvers(static_cast<std::size_t>(avatars));
   std::vector<core::SolveOutput> outputs(static_cast<std::size_t>(avatars));
   std::vector<int> phase(static_cast<std::size_t>(avatars));
-  const core::SolverParams params = core::SolverParams::embody();
   for (int a = 0; a < avatars; ++a) {
     phase[std::size_t(a)] = (a * 97) % length;
+    solvers[std::size_t(a)].set_motion_database(database);
     if (solvers[std::size_t(a)].calibrate(core::BodyProfile{}, params,
                                           session[std::size_t(phase[std::size_t(a)])]) !=
         core::CalibrationError::ok) {
@@ -45,7 +80,20 @@ void BM_AvatarTick(benchmark::State& state) {
   state.counters["ns_per_avatar_tick"] = benchmark::Counter(
       avatar_ticks * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
+void BM_AvatarTick(benchmark::State& state) {
+  run_avatar_ticks(state, core::SolverParams::embody(), nullptr);
+}
 BENCHMARK(BM_AvatarTick)->Arg(1)->Arg(64)->Arg(4096)->Unit(benchmark::kMicrosecond);
+
+#ifdef EMBODY_BENCH_MATCH
+// The match preset (docs/motion-matching.md): the same session, the lower body matched.
+void BM_AvatarTickMatch(benchmark::State& state) {
+  const core::MotionDatabase& db = match_database();
+  state.counters["database_frames"] = db.frame_count;
+  run_avatar_ticks(state, core::SolverParams::match(), &db);
+}
+BENCHMARK(BM_AvatarTickMatch)->Arg(1)->Arg(64)->Arg(4096)->Unit(benchmark::kMicrosecond);
+#endif
 
 }  // namespace
 

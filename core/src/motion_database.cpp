@@ -56,6 +56,24 @@ void keep_best(MatchResult* best, int& count, int k, int frame, float cost) {
   best[at] = MatchResult{frame, cost};
 }
 
+// The costs of the kMatchSmallBox frames of block `block` (blocked layout), each summed over the
+// features in frame_cost's order.
+void block_costs(const MotionDatabase& db, int block, const float* query,
+                 float (&cost)[kMatchSmallBox]) {
+  const float* b = db.features_blocked.data() + std::size_t(block) * F * kMatchSmallBox;
+  for (float& c : cost) {
+    c = 0.f;
+  }
+  for (int k = 0; k < F; ++k) {
+    const float q = query[k];
+    const float* row = b + k * kMatchSmallBox;
+    for (int j = 0; j < kMatchSmallBox; ++j) {
+      const float d = row[j] - q;
+      cost[j] += d * d;
+    }
+  }
+}
+
 }  // namespace
 
 bool valid(const MotionDatabase& db) {
@@ -63,9 +81,11 @@ bool valid(const MotionDatabase& db) {
   const std::size_t small = box_count(db.frame_count, kMatchSmallBox) * F;
   const std::size_t large = box_count(db.frame_count, kMatchLargeBox) * F;
   return db.frame_count > 0 && std::isfinite(db.frame_rate_hz) && db.frame_rate_hz > 0.f &&
-         db.features.size() == n * F && db.feature_offset.size() == std::size_t(F) &&
-         db.feature_scale.size() == std::size_t(F) && db.poses.size() == n &&
-         db.frames_left.size() == n && db.small_min.size() == small &&
+         db.features.size() == n * F &&
+         db.features_blocked.size() ==
+             box_count(db.frame_count, kMatchSmallBox) * F * std::size_t(kMatchSmallBox) &&
+         db.feature_offset.size() == std::size_t(F) && db.feature_scale.size() == std::size_t(F) &&
+         db.poses.size() == n && db.frames_left.size() == n && db.small_min.size() == small &&
          db.small_max.size() == small && db.large_min.size() == large &&
          db.large_max.size() == large;
 }
@@ -101,14 +121,12 @@ MatchResult search(const MotionDatabase& db, const float* query, int min_frames_
       if (box_cost(query, &db.small_min[sb], &db.small_max[sb]) >= best.cost) {
         continue;
       }
+      float cost[kMatchSmallBox];
+      block_costs(db, first / kMatchSmallBox, query, cost);
       const int end = std::min(first + kMatchSmallBox, db.frame_count);
       for (int i = first; i < end; ++i) {
-        if (db.frames_left[std::size_t(i)] < min_frames_left) {
-          continue;
-        }
-        const float cost = frame_cost(db, i, query);
-        if (cost < best.cost) {
-          best.cost = cost;
+        if (db.frames_left[std::size_t(i)] >= min_frames_left && cost[i - first] < best.cost) {
+          best.cost = cost[i - first];
           best.frame = i;
         }
       }
@@ -138,10 +156,12 @@ int search_best(const MotionDatabase& db, const float* query, int min_frames_lef
       if (box_cost(query, &db.small_min[sb], &db.small_max[sb]) >= bound()) {
         continue;
       }
+      float cost[kMatchSmallBox];
+      block_costs(db, first / kMatchSmallBox, query, cost);
       const int end = std::min(first + kMatchSmallBox, db.frame_count);
       for (int i = first; i < end; ++i) {
         if (db.frames_left[std::size_t(i)] >= min_frames_left) {
-          keep_best(out, count, k, i, frame_cost(db, i, query));
+          keep_best(out, count, k, i, cost[i - first]);
         }
       }
     }
@@ -186,6 +206,7 @@ MotionDatabase MotionDatabaseStorage::view() const {
   db.frame_count = int(poses.size());
   db.frame_rate_hz = frame_rate_hz;
   db.features = features;
+  db.features_blocked = features_blocked;
   db.feature_offset = feature_offset;
   db.feature_scale = feature_scale;
   db.poses = poses;
@@ -198,9 +219,9 @@ MotionDatabase MotionDatabaseStorage::view() const {
 }
 
 std::size_t MotionDatabaseStorage::bytes() const {
-  const std::size_t floats = features.size() + feature_offset.size() + feature_scale.size() +
-                             small_min.size() + small_max.size() + large_min.size() +
-                             large_max.size();
+  const std::size_t floats = features.size() + features_blocked.size() + feature_offset.size() +
+                             feature_scale.size() + small_min.size() + small_max.size() +
+                             large_min.size() + large_max.size();
   return floats * sizeof(float) + poses.size() * sizeof(MatchPose) +
          frames_left.size() * sizeof(std::int32_t);
 }
@@ -257,6 +278,14 @@ MotionDatabaseStorage MotionDatabaseBuilder::build(const MatchFeatureWeights& we
       const std::size_t at = std::size_t(i) * F + std::size_t(k);
       s.features[at] =
           (raw_[at] - s.feature_offset[std::size_t(k)]) * s.feature_scale[std::size_t(k)];
+    }
+  }
+  s.features_blocked.assign(box_count(frames, kMatchSmallBox) * F * kMatchSmallBox, 0.f);
+  for (int i = 0; i < frames; ++i) {
+    const std::size_t block = std::size_t(i / kMatchSmallBox) * F * kMatchSmallBox;
+    for (int k = 0; k < F; ++k) {
+      s.features_blocked[block + std::size_t(k * kMatchSmallBox + i % kMatchSmallBox)] =
+          s.features[std::size_t(i) * F + std::size_t(k)];
     }
   }
   fill_boxes(s.features, frames, kMatchSmallBox, s.small_min, s.small_max);

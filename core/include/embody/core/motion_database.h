@@ -62,6 +62,11 @@ struct MotionDatabase {
   float frame_rate_hz = 60.f;
   // frame_count x kMatchFeatureCount, standardised and weighted: (raw - offset) * scale.
   std::span<const float> features;
+  // The same values by block of kMatchSmallBox frames, feature-major inside a block
+  // ([block][feature][frame in block], the last block padded with zeros): the search's layout, in
+  // which one feature of 16 frames is one run of memory, so the compiler vectorises across
+  // frames while each frame's sum keeps frame_cost's order (the same bits).
+  std::span<const float> features_blocked;
   std::span<const float> feature_offset;  // kMatchFeatureCount: the raw mean
   std::span<const float> feature_scale;   // kMatchFeatureCount: weight / standard deviation
   std::span<const MatchPose> poses;       // frame_count
@@ -118,7 +123,7 @@ struct MatchFeatureWeights {
 // The database's own storage; view() is valid while the storage lives and is not modified.
 struct MotionDatabaseStorage {
   float frame_rate_hz = 60.f;
-  std::vector<float> features, feature_offset, feature_scale;
+  std::vector<float> features, features_blocked, feature_offset, feature_scale;
   std::vector<MatchPose> poses;
   std::vector<std::int32_t> frames_left;
   std::vector<float> small_min, small_max, large_min, large_max;
