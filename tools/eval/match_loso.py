@@ -11,7 +11,16 @@ subject's clips once per mode. For `match` the database is built from every othe
 figures on those subjects are not held out in the same sense). Prints, per held-out subject and
 over all clips (the mean over clips), the mean lower-body MPJPE, upper-body MPJPE (cm) and the
 solved feet's skating beside the captured feet's (cm/s), and writes every clip's metrics to --json.
+
+`statue` (always printed) is no solver: each clip's captured first-tick body carried rigidly under
+the HMD, turning with the HMD's heading, the lower body at its first-tick heights (the definition of
+embody-eval --mode statue on the eval branch, computed here from embody-eval --dump). With
+--manifest (data/mocap/manifest.csv: file,subject,category,...) it also prints the mean per
+category and the share of clips that are not dance on which match beats the statue.
 """
+
+import csv
+import math
 
 import argparse
 import json
@@ -40,10 +49,56 @@ def clips_in(paths):
     return files
 
 
-def run(eval_path, mode, clips, db_paths, subject, tick_hz, extra, db_weights=None):
+LOWER = ["pelvis", "leftHip", "rightHip", "leftKnee", "rightKnee", "leftAnkle", "rightAnkle",
+         "leftToe", "rightToe"]
+
+
+def heading(qw, qx, qy, qz, previous):
+    # The HMD's -Z turned into world space; its yaw about +Y (0 facing -Z).
+    fx = -2.0 * (qx * qz + qw * qy)
+    fz = -(1.0 - 2.0 * (qx * qx + qy * qy))
+    if fx * fx + fz * fz < 0.01:
+        return previous
+    return math.atan2(-fx, -fz)
+
+
+def statue_lower_cm(dump_path):
+    """Per clip: the statue's lower-body MPJPE (cm) from an embody-eval --dump."""
+    rows = {}
+    with open(dump_path) as f:
+        for row in csv.DictReader(f):
+            rows.setdefault(row["clip"], []).append(row)
+    result = {}
+    for clip, ticks in rows.items():
+        first = ticks[0]
+        hmd0 = [float(first["hmd_" + a]) for a in "xyz"]
+        q = lambda r: [float(r["hmd_q" + a]) for a in "wxyz"]
+        h0 = heading(*q(first), 0.0)
+        h = h0
+        total, count = 0.0, 0
+        for r in ticks:
+            h = heading(*q(r), h)
+            a = h - h0
+            c, s = math.cos(a), math.sin(a)
+            hmd = [float(r["hmd_" + k]) for k in "xyz"]
+            for j in LOWER:
+                x0, y0, z0 = (float(first[f"cap_{j}_{k}"]) - (hmd0[i] if k != "y" else 0.0)
+                              for i, k in enumerate("xyz"))
+                px = hmd[0] + x0 * c + z0 * s
+                pz = hmd[2] - x0 * s + z0 * c
+                gx, gy, gz = (float(r[f"cap_{j}_{k}"]) for k in "xyz")
+                total += math.sqrt((px - gx) ** 2 + (y0 - gy) ** 2 + (pz - gz) ** 2)
+                count += 1
+        result[clip] = 100.0 * total / count
+    return result
+
+
+def run(eval_path, mode, clips, db_paths, subject, tick_hz, extra, db_weights=None, dump=None):
     with tempfile.NamedTemporaryFile(suffix=".json", delete=False) as f:
         out = f.name
     cmd = [eval_path, "--mode", mode, "--tick-hz", str(tick_hz), "--json", out] + extra
+    if dump:
+        cmd += ["--dump", dump]
     if mode == "match":
         for p in db_paths:
             cmd += ["--db", p]
@@ -71,6 +126,7 @@ def main():
     ap.add_argument("--tick-hz", type=float, default=60.0)
     ap.add_argument("--params", help="embody-eval --params FILE for every mode (overrides)")
     ap.add_argument("--db-weights", help="embody-eval --db-weights FILE for the match mode")
+    ap.add_argument("--manifest", help="file,subject,category CSV (data/mocap/manifest.csv)")
     ap.add_argument("--json", help="write every clip's metrics per mode here")
     args = ap.parse_args()
 
@@ -78,11 +134,18 @@ def main():
     subjects = sorted({subject_of(c) for c in clips})
     extra = ["--params", args.params] if args.params else []
     results = {m: {} for m in args.modes}  # mode -> subject -> [clip json]
+    results["statue"] = {}
+    dump = tempfile.NamedTemporaryFile(suffix=".csv", delete=False).name
     for subject in subjects:
         held = [c for c in clips if subject_of(c) == subject]
-        for mode in args.modes:
+        for i, mode in enumerate(args.modes):
             results[mode][subject] = run(args.eval, mode, held, args.clips, subject, args.tick_hz,
-                                         extra, args.db_weights)
+                                         extra, args.db_weights, dump if i == 0 else None)
+        statue = statue_lower_cm(dump)
+        results["statue"][subject] = [
+            {"clip": c["clip"], "metrics": {"mpjpe_lower_cm": statue[c["clip"]]}}
+            for c in results[args.modes[0]][subject]]
+    os.unlink(dump)
 
     def column(mode, subject, key):
         rows = results[mode][subject] if subject else [
@@ -92,18 +155,36 @@ def main():
     header = "held out (clips)"
     print(f"lower-body MPJPE, cm (upper-body MPJPE, cm; foot skating solved/captured, cm/s), "
           f"{args.tick_hz:g} Hz")
-    print(f"{header:<18}" + "".join(f"{m:>26}" for m in args.modes))
+    print(f"{header:<18}{'statue':>8}" + "".join(f"{m:>26}" for m in args.modes))
     for subject in subjects + [None]:
         n = len(column(args.modes[0], subject, "mpjpe_lower_cm"))
         label = f"{subject or 'all'} ({n})"
-        cells = []
+        cells = [f"{mean(column('statue', subject, 'mpjpe_lower_cm')):8.1f}"]
         for mode in args.modes:
             lower = mean(column(mode, subject, "mpjpe_lower_cm"))
             upper = mean(column(mode, subject, "mpjpe_upper_cm"))
             skate = mean(column(mode, subject, "foot_skate_cm_s"))
             skate_gt = mean(column(mode, subject, "foot_skate_captured_cm_s"))
-            cells.append(f"{lower:5.1f} ({upper:4.1f}; {skate:4.1f}/{skate_gt:4.1f})")
-        print(f"{label:<18}" + "".join(f"{c:>26}" for c in cells))
+            cells.append(f"{lower:26.1f} ({upper:4.1f}; {skate:5.1f}/{skate_gt:4.1f})"[-26:])
+        print(f"{label:<18}" + "".join(cells))
+    if args.manifest:
+        category = {}
+        with open(args.manifest) as f:
+            for row in csv.DictReader(f):
+                name = os.path.basename(row["file"])[:-4]
+                category[name] = row["category"]
+        lower = {m: {c["clip"]: c["metrics"]["mpjpe_lower_cm"]
+                     for s in subjects for c in results[m][s]} for m in ["statue"] + args.modes}
+        print(f"\nby category (all subjects held out), lower-body MPJPE, cm")
+        print(f"{'category (clips)':<22}" + "".join(f"{m:>9}" for m in ["statue"] + args.modes))
+        for cat in sorted(set(category[c] for c in lower["statue"])):
+            names = [c for c in lower["statue"] if category[c] == cat]
+            print(f"{cat + f' ({len(names)})':<22}" + "".join(
+                f"{mean([lower[m][c] for c in names]):9.1f}" for m in ["statue"] + args.modes))
+        if "match" in args.modes:
+            rest = [c for c in lower["statue"] if category[c] != "dance"]
+            wins = sum(lower["match"][c] < lower["statue"][c] for c in rest)
+            print(f"match beats the statue on {wins} of {len(rest)} clips that are not dance")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=1)
