@@ -1,7 +1,7 @@
 // embody-eval: measures the body solver against captured motion (docs/accuracy.md).
 //
-//   embody-eval [--mode seed|embody|match] [--db PATH... --db-exclude-subject NNN] [--tick-hz HZ]
-//               [--json FILE] [--dump FILE.csv] CLIP.bvh...
+//   embody-eval [--mode statue|seed|embody|match] [--db PATH... --db-exclude-subject NNN]
+//               [--tick-hz HZ] [--json FILE] [--dump FILE.csv] CLIP.bvh...
 #include <cstdlib>
 #include <exception>
 #include <fstream>
@@ -17,6 +17,7 @@
 #include "embody/eval/metrics.h"
 #include "embody/eval/report.h"
 #include "embody/eval/solve.h"
+#include "embody/eval/statue.h"
 
 namespace {
 
@@ -27,9 +28,11 @@ captured clip (head -> HMD at the eyes, wrists -> controllers), and compares the
 the captured one joint by joint, in metres and world space. Prints one row per clip and the mean.
 
 options:
-  --mode seed|embody|match
-                      solver parameters: seed = the paper's (SolverParams::seed()),
-                      embody = ours (SolverParams::embody()), match = embody's upper body with
+  --mode statue|seed|embody|match
+                      statue = no solver: the first tick's captured body carried rigidly under
+                      the HMD's position and heading (the naive avatar, scored the same way);
+                      seed = the paper's solver parameters (SolverParams::seed());
+                      embody = ours (SolverParams::embody()); match = embody's upper body with
                       the match gait (SolverParams::match(), needs --db); default embody
   --db PATH           a clip (BVH) or a folder of clips for the match gait's database; repeat
   --db-exclude-subject NNN
@@ -83,9 +86,9 @@ int main(int argc, char** argv) {
       return 0;
     } else if (arg == "--mode") {
       const char* v = value();
-      if (v == nullptr || (std::string_view(v) != "seed" && std::string_view(v) != "embody" &&
-                           std::string_view(v) != "match")) {
-        return usage_error("--mode takes seed, embody or match");
+      if (v == nullptr || (std::string_view(v) != "statue" && std::string_view(v) != "seed" &&
+                           std::string_view(v) != "embody" && std::string_view(v) != "match")) {
+        return usage_error("--mode takes statue, seed, embody or match");
       }
       mode = v;
     } else if (arg == "--db") {
@@ -147,6 +150,12 @@ int main(int argc, char** argv) {
     }
   }
 
+  const bool statue = mode == "statue";
+  if (statue && (!params_path.empty() || print_params || body != "calibrated")) {
+    return usage_error(
+        "--mode statue runs no solver: --params, --print-params and --body do not "
+        "apply");
+  }
   const SolverMode solver_mode = mode == "seed"    ? SolverMode::kSeed
                                  : mode == "match" ? SolverMode::kMatch
                                                    : SolverMode::kEmbody;
@@ -229,9 +238,11 @@ int main(int argc, char** argv) {
       result.eye_height_m = capture.eye_height_m;
       result.captured = capture.joints;
       result.tracking = capture.tracking;
-      result.solved = solve_capture(
-          capture, params, body == "measured" ? BodyModel::kMeasured : BodyModel::kCalibrated,
-          database.poses.empty() ? nullptr : &database_view);
+      result.solved =
+          statue ? statue_capture(capture)
+                 : solve_capture(capture, params,
+                                 body == "measured" ? BodyModel::kMeasured : BodyModel::kCalibrated,
+                                 database.poses.empty() ? nullptr : &database_view);
       result.metrics = compute_metrics(result.captured, result.solved, tick_hz);
       results.push_back(std::move(result));
     } catch (const std::exception& e) {
