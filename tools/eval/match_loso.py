@@ -10,7 +10,10 @@ subject's clips once per mode. For `match` the database is built from every othe
 (their parameters were fitted on data/mocap, which includes clips of every subject but 005: their
 figures on those subjects are not held out in the same sense). Prints, per held-out subject and
 over all clips (the mean over clips), the mean lower-body MPJPE, upper-body MPJPE (cm) and the
-solved feet's skating beside the captured feet's (cm/s), and writes every clip's metrics to --json.
+foot slide of the solved feet beside the captured feet's (cm/s, each body's feet while that body
+has them on the floor); then, over all clips per mode, the gait figures of the issue's bars (foot
+slide, skating at captured contact, cadence error, stance width, jitter, each beside the
+captured); and writes every clip's metrics to --json.
 
 `statue` (always printed) is no solver: each clip's captured first-tick body carried rigidly under
 the HMD, turning with the HMD's heading, the lower body at its first-tick heights (the definition of
@@ -153,7 +156,7 @@ def main():
         return [c["metrics"][key] for c in rows]
 
     header = "held out (clips)"
-    print(f"lower-body MPJPE, cm (upper-body MPJPE, cm; foot skating solved/captured, cm/s), "
+    print(f"lower-body MPJPE, cm (upper-body MPJPE, cm; foot slide solved/captured, cm/s), "
           f"{args.tick_hz:g} Hz")
     print(f"{header:<18}{'statue':>8}" + "".join(f"{m:>26}" for m in args.modes))
     for subject in subjects + [None]:
@@ -163,10 +166,21 @@ def main():
         for mode in args.modes:
             lower = mean(column(mode, subject, "mpjpe_lower_cm"))
             upper = mean(column(mode, subject, "mpjpe_upper_cm"))
-            skate = mean(column(mode, subject, "foot_skate_cm_s"))
-            skate_gt = mean(column(mode, subject, "foot_skate_captured_cm_s"))
+            skate = mean(column(mode, subject, "foot_slide_solved_cm_s"))
+            skate_gt = mean(column(mode, subject, "foot_slide_captured_cm_s"))
             cells.append(f"{lower:26.1f} ({upper:4.1f}; {skate:5.1f}/{skate_gt:4.1f})"[-26:])
         print(f"{label:<18}" + "".join(cells))
+    print("\nall clips: solved / captured (cadence: mean |error| / mean captured, steps per minute)")
+    print(f"{'mode':<8}{'slide cm/s':>14}{'skate cm/s':>14}{'cadence':>12}{'width cm':>12}"
+          f"{'jitter m/s3':>14}")
+    for mode in args.modes:
+        m = lambda key: mean(column(mode, None, key))
+        print(f"{mode:<8}"
+              f"{m('foot_slide_solved_cm_s'):7.1f} /{m('foot_slide_captured_cm_s'):5.1f}"
+              f"{m('skate_at_captured_contact_cm_s'):7.1f} /{m('captured_speed_at_contact_cm_s'):5.1f}"
+              f"{m('cadence_error_spm'):6.1f} /{m('cadence_captured_spm'):4.0f}"
+              f"{m('stance_width_solved_cm'):6.1f} /{m('stance_width_captured_cm'):4.1f}"
+              f"{m('jitter_solved_m_s3'):7.0f} /{m('jitter_captured_m_s3'):5.0f}")
     if args.manifest:
         category = {}
         with open(args.manifest) as f:
