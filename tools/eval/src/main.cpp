@@ -1,7 +1,7 @@
 // embody-eval: measures the body solver against captured motion (docs/accuracy.md).
 //
-//   embody-eval [--mode statue|seed|embody] [--tick-hz HZ] [--json FILE] [--dump FILE.csv]
-//   CLIP.bvh...
+//   embody-eval [--mode statue|seed|embody|match] [--db PATH... --db-exclude-subject NNN]
+//               [--tick-hz HZ] [--json FILE] [--dump FILE.csv] CLIP.bvh...
 #include <cstdlib>
 #include <exception>
 #include <fstream>
@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "embody/eval/match_database.h"
 #include "embody/eval/metrics.h"
 #include "embody/eval/report.h"
 #include "embody/eval/solve.h"
@@ -27,11 +28,20 @@ captured clip (head -> HMD at the eyes, wrists -> controllers), and compares the
 the captured one joint by joint, in metres and world space. Prints one row per clip and the mean.
 
 options:
-  --mode statue|seed|embody
+  --mode statue|seed|embody|match
                       statue = no solver: the first tick's captured body carried rigidly under
                       the HMD's position and heading (the naive avatar, scored the same way);
                       seed = the paper's solver parameters (SolverParams::seed());
-                      embody = ours (SolverParams::embody()); default embody
+                      embody = ours (SolverParams::embody()); match = embody's upper body with
+                      the match gait (SolverParams::match(), needs --db); default embody
+  --db PATH           a clip (BVH) or a folder of clips for the match gait's database; repeat
+  --db-exclude-subject NNN
+                      leave that subject's clips (cc_NNN_*, cmuNNN_*) out of the database; repeat.
+                      Held-out figures need every evaluated clip's subject excluded (a warning
+                      says when one is not)
+  --db-weights FILE.json
+                      the database's feature group weights by name (head_height, head_velocity,
+                      yaw_rate, hands, hand_velocity, feet; each 1 by default)
   --tick-hz HZ        solver tick rate; the capture is resampled to it (default 60)
   --body calibrated|measured
                       the avatar's body: calibrated = the default humanoid scaled to the eye
@@ -64,9 +74,9 @@ int main(int argc, char** argv) {
   std::string mode = "embody";
   std::string body = "calibrated";
   double tick_hz = 60.0;
-  std::string json_path, dump_path, params_path;
+  std::string json_path, dump_path, params_path, db_weights_path;
   bool print_params = false;
-  std::vector<std::string> files;
+  std::vector<std::string> files, db_paths, db_excluded;
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
     // The option's value, or nullptr when the command line ends after the option.
@@ -77,10 +87,28 @@ int main(int argc, char** argv) {
     } else if (arg == "--mode") {
       const char* v = value();
       if (v == nullptr || (std::string_view(v) != "statue" && std::string_view(v) != "seed" &&
-                           std::string_view(v) != "embody")) {
-        return usage_error("--mode takes statue, seed or embody");
+                           std::string_view(v) != "embody" && std::string_view(v) != "match")) {
+        return usage_error("--mode takes statue, seed, embody or match");
       }
       mode = v;
+    } else if (arg == "--db") {
+      const char* v = value();
+      if (v == nullptr) {
+        return usage_error("--db takes a clip or a folder");
+      }
+      db_paths.emplace_back(v);
+    } else if (arg == "--db-weights") {
+      const char* v = value();
+      if (v == nullptr) {
+        return usage_error("--db-weights takes a JSON file name");
+      }
+      db_weights_path = v;
+    } else if (arg == "--db-exclude-subject") {
+      const char* v = value();
+      if (v == nullptr) {
+        return usage_error("--db-exclude-subject takes a subject number (e.g. 007)");
+      }
+      db_excluded.emplace_back(v);
     } else if (arg == "--body") {
       const char* v = value();
       if (v == nullptr ||
@@ -128,7 +156,9 @@ int main(int argc, char** argv) {
         "--mode statue runs no solver: --params, --print-params and --body do not "
         "apply");
   }
-  const SolverMode solver_mode = mode == "seed" ? SolverMode::kSeed : SolverMode::kEmbody;
+  const SolverMode solver_mode = mode == "seed"    ? SolverMode::kSeed
+                                 : mode == "match" ? SolverMode::kMatch
+                                                   : SolverMode::kEmbody;
   embody::core::SolverParams params = params_for(solver_mode);
   if (!params_path.empty()) {
     std::ifstream in(params_path);
@@ -157,6 +187,42 @@ int main(int argc, char** argv) {
   }
   CaptureOptions options;
   options.tick_hz = tick_hz;
+  embody::core::MotionDatabaseStorage database;
+  if (params.gait_mode == embody::core::GaitMode::match) {
+    if (db_paths.empty()) {
+      return usage_error("--mode match needs --db");
+    }
+    std::vector<std::string> used;
+    try {
+      embody::core::MatchFeatureWeights weights;
+      if (!db_weights_path.empty()) {
+        std::ifstream in(db_weights_path);
+        const std::string text{std::istreambuf_iterator<char>(in),
+                               std::istreambuf_iterator<char>()};
+        weights = match_weights_json(text);
+      }
+      database = build_match_database(db_paths, db_excluded, tick_hz, weights, &used);
+    } catch (const std::exception& e) {
+      std::cerr << "embody-eval: database: " << e.what() << "\n";
+      return 2;
+    }
+    std::cerr << "embody-eval: match database: " << used.size() << " clips, "
+              << database.poses.size() << " frames, " << database.bytes() << " bytes\n";
+    for (const std::string& path : files) {
+      for (const std::string& clip : used) {
+        if (subject_of(clip) == subject_of(path)) {
+          std::cerr << "embody-eval: warning: " << path << "'s subject " << subject_of(path)
+                    << " is in the database (not a held-out figure)\n";
+          break;
+        }
+      }
+    }
+    mode += db_excluded.empty() ? ", database of every --db clip" : ", database without subject";
+    for (const std::string& s : db_excluded) {
+      mode += " " + s;
+    }
+  }
+  const embody::core::MotionDatabase database_view = database.view();
   std::vector<ClipResult> results;
   bool failed = false;
   for (const std::string& path : files) {
@@ -172,10 +238,11 @@ int main(int argc, char** argv) {
       result.eye_height_m = capture.eye_height_m;
       result.captured = capture.joints;
       result.tracking = capture.tracking;
-      result.solved = statue ? statue_capture(capture)
-                             : solve_capture(capture, params,
-                                             body == "measured" ? BodyModel::kMeasured
-                                                                : BodyModel::kCalibrated);
+      result.solved =
+          statue ? statue_capture(capture)
+                 : solve_capture(capture, params,
+                                 body == "measured" ? BodyModel::kMeasured : BodyModel::kCalibrated,
+                                 database.poses.empty() ? nullptr : &database_view);
       result.metrics = compute_metrics(result.captured, result.solved, tick_hz);
       results.push_back(std::move(result));
     } catch (const std::exception& e) {

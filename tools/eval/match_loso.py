@@ -1,0 +1,208 @@
+#!/usr/bin/env python3
+"""Leave one subject out: the match gait beside the rules, per held-out subject.
+
+    python3 tools/eval/match_loso.py --eval build/ci/tools/eval/embody-eval \
+        --clips data/mocap data/mocap/corpus
+
+For each subject (the three digits after cc_ or cmu in a clip's name) it runs embody-eval on that
+subject's clips once per mode. For `match` the database is built from every other subject's clips
+(--db-exclude-subject), so the held-out subject is never in it; seed and embody need no database
+(their parameters were fitted on data/mocap, which includes clips of every subject but 005: their
+figures on those subjects are not held out in the same sense). Prints, per held-out subject and
+over all clips (the mean over clips), the mean lower-body MPJPE, upper-body MPJPE (cm) and the
+foot slide of the solved feet beside the captured feet's (cm/s, each body's feet while that body
+has them on the floor); then, over all clips per mode, the gait figures of the issue's bars (foot
+slide, skating at captured contact, cadence error, stance width, jitter, each beside the
+captured); and writes every clip's metrics to --json.
+
+`statue` (always printed) is no solver: each clip's captured first-tick body carried rigidly under
+the HMD, turning with the HMD's heading, the lower body at its first-tick heights (the definition of
+embody-eval --mode statue on the eval branch, computed here from embody-eval --dump). With
+--manifest (data/mocap/manifest.csv: file,subject,category,...) it also prints the mean per
+category and the share of clips that are not dance on which match beats the statue.
+"""
+
+import csv
+import math
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+
+def subject_of(path):
+    name = os.path.basename(path)
+    for prefix in ("cc_", "cmu"):
+        digits = name[len(prefix):len(prefix) + 3]
+        if name.startswith(prefix) and digits.isdigit():
+            return digits
+    return ""
+
+
+def clips_in(paths):
+    files = []
+    for path in paths:
+        if os.path.isdir(path):
+            files += sorted(os.path.join(path, f) for f in os.listdir(path) if f.endswith(".bvh"))
+        else:
+            files.append(path)
+    return files
+
+
+LOWER = ["pelvis", "leftHip", "rightHip", "leftKnee", "rightKnee", "leftAnkle", "rightAnkle",
+         "leftToe", "rightToe"]
+
+
+def heading(qw, qx, qy, qz, previous):
+    # The HMD's -Z turned into world space; its yaw about +Y (0 facing -Z).
+    fx = -2.0 * (qx * qz + qw * qy)
+    fz = -(1.0 - 2.0 * (qx * qx + qy * qy))
+    if fx * fx + fz * fz < 0.01:
+        return previous
+    return math.atan2(-fx, -fz)
+
+
+def statue_lower_cm(dump_path):
+    """Per clip: the statue's lower-body MPJPE (cm) from an embody-eval --dump."""
+    rows = {}
+    with open(dump_path) as f:
+        for row in csv.DictReader(f):
+            rows.setdefault(row["clip"], []).append(row)
+    result = {}
+    for clip, ticks in rows.items():
+        first = ticks[0]
+        hmd0 = [float(first["hmd_" + a]) for a in "xyz"]
+        q = lambda r: [float(r["hmd_q" + a]) for a in "wxyz"]
+        h0 = heading(*q(first), 0.0)
+        h = h0
+        total, count = 0.0, 0
+        for r in ticks:
+            h = heading(*q(r), h)
+            a = h - h0
+            c, s = math.cos(a), math.sin(a)
+            hmd = [float(r["hmd_" + k]) for k in "xyz"]
+            for j in LOWER:
+                x0, y0, z0 = (float(first[f"cap_{j}_{k}"]) - (hmd0[i] if k != "y" else 0.0)
+                              for i, k in enumerate("xyz"))
+                px = hmd[0] + x0 * c + z0 * s
+                pz = hmd[2] - x0 * s + z0 * c
+                gx, gy, gz = (float(r[f"cap_{j}_{k}"]) for k in "xyz")
+                total += math.sqrt((px - gx) ** 2 + (y0 - gy) ** 2 + (pz - gz) ** 2)
+                count += 1
+        result[clip] = 100.0 * total / count
+    return result
+
+
+def run(eval_path, mode, clips, db_paths, subject, tick_hz, extra, db_weights=None, dump=None):
+    with tempfile.NamedTemporaryFile(suffix=".json", delete=False) as f:
+        out = f.name
+    cmd = [eval_path, "--mode", mode, "--tick-hz", str(tick_hz), "--json", out] + extra
+    if dump:
+        cmd += ["--dump", dump]
+    if mode == "match":
+        for p in db_paths:
+            cmd += ["--db", p]
+        cmd += ["--db-exclude-subject", subject]
+        if db_weights:
+            cmd += ["--db-weights", db_weights]
+    proc = subprocess.run(cmd + clips, capture_output=True, text=True)
+    if proc.returncode != 0 or "warning" in proc.stderr:
+        sys.exit(f"match_loso: {' '.join(cmd)} failed:\n{proc.stderr}")
+    with open(out) as f:
+        doc = json.load(f)
+    os.unlink(out)
+    return doc["clips"]
+
+
+def mean(values):
+    return sum(values) / len(values) if values else float("nan")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--eval", required=True, help="the embody-eval binary")
+    ap.add_argument("--clips", nargs="+", required=True, help="BVH files or folders of them")
+    ap.add_argument("--modes", nargs="+", default=["seed", "embody", "match"])
+    ap.add_argument("--tick-hz", type=float, default=60.0)
+    ap.add_argument("--params", help="embody-eval --params FILE for every mode (overrides)")
+    ap.add_argument("--db-weights", help="embody-eval --db-weights FILE for the match mode")
+    ap.add_argument("--manifest", help="file,subject,category CSV (data/mocap/manifest.csv)")
+    ap.add_argument("--json", help="write every clip's metrics per mode here")
+    args = ap.parse_args()
+
+    clips = clips_in(args.clips)
+    subjects = sorted({subject_of(c) for c in clips})
+    extra = ["--params", args.params] if args.params else []
+    results = {m: {} for m in args.modes}  # mode -> subject -> [clip json]
+    results["statue"] = {}
+    dump = tempfile.NamedTemporaryFile(suffix=".csv", delete=False).name
+    for subject in subjects:
+        held = [c for c in clips if subject_of(c) == subject]
+        for i, mode in enumerate(args.modes):
+            results[mode][subject] = run(args.eval, mode, held, args.clips, subject, args.tick_hz,
+                                         extra, args.db_weights, dump if i == 0 else None)
+        statue = statue_lower_cm(dump)
+        results["statue"][subject] = [
+            {"clip": c["clip"], "metrics": {"mpjpe_lower_cm": statue[c["clip"]]}}
+            for c in results[args.modes[0]][subject]]
+    os.unlink(dump)
+
+    def column(mode, subject, key):
+        rows = results[mode][subject] if subject else [
+            c for s in subjects for c in results[mode][s]]
+        return [c["metrics"][key] for c in rows]
+
+    header = "held out (clips)"
+    print(f"lower-body MPJPE, cm (upper-body MPJPE, cm; foot slide solved/captured, cm/s), "
+          f"{args.tick_hz:g} Hz")
+    print(f"{header:<18}{'statue':>8}" + "".join(f"{m:>26}" for m in args.modes))
+    for subject in subjects + [None]:
+        n = len(column(args.modes[0], subject, "mpjpe_lower_cm"))
+        label = f"{subject or 'all'} ({n})"
+        cells = [f"{mean(column('statue', subject, 'mpjpe_lower_cm')):8.1f}"]
+        for mode in args.modes:
+            lower = mean(column(mode, subject, "mpjpe_lower_cm"))
+            upper = mean(column(mode, subject, "mpjpe_upper_cm"))
+            skate = mean(column(mode, subject, "foot_slide_solved_cm_s"))
+            skate_gt = mean(column(mode, subject, "foot_slide_captured_cm_s"))
+            cells.append(f"{lower:26.1f} ({upper:4.1f}; {skate:5.1f}/{skate_gt:4.1f})"[-26:])
+        print(f"{label:<18}" + "".join(cells))
+    print("\nall clips: solved / captured (cadence: mean |error| / mean captured, steps per minute)")
+    print(f"{'mode':<8}{'slide cm/s':>14}{'skate cm/s':>14}{'cadence':>12}{'width cm':>12}"
+          f"{'jitter m/s3':>14}")
+    for mode in args.modes:
+        m = lambda key: mean(column(mode, None, key))
+        print(f"{mode:<8}"
+              f"{m('foot_slide_solved_cm_s'):7.1f} /{m('foot_slide_captured_cm_s'):5.1f}"
+              f"{m('skate_at_captured_contact_cm_s'):7.1f} /{m('captured_speed_at_contact_cm_s'):5.1f}"
+              f"{m('cadence_error_spm'):6.1f} /{m('cadence_captured_spm'):4.0f}"
+              f"{m('stance_width_solved_cm'):6.1f} /{m('stance_width_captured_cm'):4.1f}"
+              f"{m('jitter_solved_m_s3'):7.0f} /{m('jitter_captured_m_s3'):5.0f}")
+    if args.manifest:
+        category = {}
+        with open(args.manifest) as f:
+            for row in csv.DictReader(f):
+                name = os.path.basename(row["file"])[:-4]
+                category[name] = row["category"]
+        lower = {m: {c["clip"]: c["metrics"]["mpjpe_lower_cm"]
+                     for s in subjects for c in results[m][s]} for m in ["statue"] + args.modes}
+        print(f"\nby category (all subjects held out), lower-body MPJPE, cm")
+        print(f"{'category (clips)':<22}" + "".join(f"{m:>9}" for m in ["statue"] + args.modes))
+        for cat in sorted(set(category[c] for c in lower["statue"])):
+            names = [c for c in lower["statue"] if category[c] == cat]
+            print(f"{cat + f' ({len(names)})':<22}" + "".join(
+                f"{mean([lower[m][c] for c in names]):9.1f}" for m in ["statue"] + args.modes))
+        if "match" in args.modes:
+            rest = [c for c in lower["statue"] if category[c] != "dance"]
+            wins = sum(lower["match"][c] < lower["statue"][c] for c in rest)
+            print(f"match beats the statue on {wins} of {len(rest)} clips that are not dance")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(results, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
