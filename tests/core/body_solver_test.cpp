@@ -386,7 +386,8 @@ std::vector<std::pair<int, StepEvent>> walk_with_peaks(BodySolver& solver, Solve
 }
 
 // The embody preset with the head-bob phase lock on and the lock's own values as docs/solver.md,
-// "Head-bob phase lock", describes them (the header's defaults, which the hand-swing preset re-tunes).
+// "Head-bob phase lock", describes them (the header's defaults, which the hand-swing preset
+// re-tunes).
 SolverParams head_bob_lock_params() {
   SolverParams params = SolverParams::embody();
   const SolverParams defaults;
@@ -487,7 +488,8 @@ TEST(EmbodyGait, HandSwingNamesTheFootThatLandsAndWhen) {
   params.gait_hand_lag_s = 0.1f;
   params.gait_lock_tolerance = 0.f;
   // A walking swing share (a swing of 0.95 of a step, almost no double support, leaves a walk that
-  // starts on the wrong foot out of phase for the whole 5 s; docs/solver.md, "Hand-swing gait phase").
+  // starts on the wrong foot out of phase for the whole 5 s; docs/solver.md, "Hand-swing gait
+  // phase").
   params.gait_swing_share = 0.8f;
   const float step_s = 0.6f;
   for (const bool left_first : {true, false}) {
