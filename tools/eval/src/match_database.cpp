@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "embody/core/match_features.h"
-#include "embody/eval/mocap.h"
 #include "embody/eval/metrics.h"
+#include "embody/eval/mocap.h"
 
 namespace embody::eval {
 namespace {
