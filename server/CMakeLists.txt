@@ -14,9 +14,15 @@ target_include_directories(embody_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(embody_sim PUBLIC embody_core embody_proto nlohmann_json::nlohmann_json
                       Threads::Threads PRIVATE embody_eval_lib embody_options)
 
-# The network layer: the only code that includes Beast (server.cpp is the one heavy TU).
+# The network layer: the only code that includes Beast (server/README.md names each file).
 add_library(embody_net STATIC
-  net/server.cpp
+  net/net_server.cpp
+  net/listener.cpp
+  net/http_session.cpp
+  net/avatar_session.cpp
+  net/room_fanout.cpp
+  net/shared_state.cpp
+  net/request.cpp
   net/token.cpp
   net/static_files.cpp)
 target_include_directories(embody_net PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "app/config.h"
-#include "net/server.h"
+#include "net/net_server.h"
 #include "net/token.h"
 #include "sim/demo_bots.h"
 #include "sim/hub.h"

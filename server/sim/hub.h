@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -38,6 +39,15 @@ class MemberSink {
   virtual void send_frame(const SharedBytes& frame) = 0;
   /// A JSON control message (welcome, avatar_joined, ...). Never dropped.
   virtual void send_control(const SharedText& text) = 0;
+
+  /// No lane: a FrameFanout hands this sink its frame through send_frame.
+  static constexpr std::size_t kNoLane = static_cast<std::size_t>(-1);
+  /// The delivery lane that owns this sink (in the server: the index of its network thread), so a
+  /// FrameFanout can group a room's members by lane without knowing the sinks' types.
+  virtual std::size_t lane() const { return kNoLane; }
+  /// Queues the frame directly. A FrameFanout calls it only while running on lane(); sinks
+  /// without a lane never get it.
+  virtual void send_frame_on_lane(const SharedBytes& frame) { send_frame(frame); }
 };
 
 /// One room's frame of one tick and the members it goes to (their sinks, alive when the frame was

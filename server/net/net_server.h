@@ -1,8 +1,8 @@
-// The network layer: one port for HTTP (/healthz, /readyz, /metrics, /v1/rooms, static files)
-// and WebSocket (proto::kEndpointPath, subprotocol proto::kSubprotocol), plain or TLS.
+// The network layer's facade: one port for HTTP (/healthz, /readyz, /metrics, /v1/rooms, static
+// files) and WebSocket (proto::kEndpointPath, subprotocol proto::kSubprotocol), plain or TLS.
 // Sessions live by shared_from_this, are pinned to one network thread each (one io_context per
-// thread, no strands), keep one write in flight and a bounded outgoing queue. Only this part
-// includes Beast; the simulation (server/sim) never does.
+// thread, no strands), keep one write in flight and a bounded outgoing queue. Only server/net
+// includes Beast, and not through this header; the simulation (server/sim) never does.
 #pragma once
 
 #include <cstdint>
@@ -33,9 +33,8 @@ class NetServer {
   /// Same as receiving SIGTERM (thread-safe).
   void request_shutdown();
 
-  struct Impl;  // public so the sessions in server.cpp can name it; defined there only
-
  private:
+  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 

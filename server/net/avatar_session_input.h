@@ -1,0 +1,229 @@
+// The incoming half of AvatarSession<Stream> (avatar_session.h): reads, pose checks, the client
+// messages (join, calibrate, leave, pose, ping) and rate-limited error replies. Included by
+// avatar_session_impl.h.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <variant>
+
+#include "embody/proto/text.h"
+#include "net/avatar_session.h"
+#include "net/clock.h"
+#include "sim/log.h"
+
+namespace embody::server {
+
+template <class Stream>
+void AvatarSession<Stream>::do_read() {
+  ws_.async_read(rbuf_,
+                 beast::bind_front_handler(&AvatarSession::on_read, this->shared_from_this()));
+}
+
+template <class Stream>
+void AvatarSession<Stream>::on_read(beast::error_code ec, std::size_t bytes) {
+  Metrics& metrics = state_.metrics();
+  if (ec) {
+    if (ec == websocket::error::closed) {
+      const auto code = static_cast<std::uint16_t>(ws_.reason().code);
+      if (!closing_)
+        metrics.closes.add(std::to_string(code));
+      closing_ = true;
+    } else if (ec == websocket::error::message_too_big) {
+      // Beast has already sent close 1009 (read_message_max exceeded).
+      if (!closing_)
+        metrics.closes.add("1009");
+      closing_ = true;
+      Log(LogLevel::kInfo, "ws_message_too_big").kv("session", session_id_);
+    } else if (!closing_) {
+      metrics.closes.add("abnormal");
+    }
+    finish();
+    return;
+  }
+  metrics.bytes_in.fetch_add(bytes, std::memory_order_relaxed);
+  metrics.messages_in.fetch_add(1, std::memory_order_relaxed);
+  const auto data = rbuf_.cdata();
+  if (!closing_) {
+    const double now = monotonic_s();
+    bool rate_close = false;
+    if (!guard_.admit_message(now, rate_close)) {
+      metrics.poses_rejected.add("rate_limited");
+      if (rate_close) {
+        close(static_cast<std::uint16_t>(proto::CloseCode::kRateLimited),
+              "pose rate far above limit");
+      } else {
+        send_error(proto::ErrorCode::kRateLimited, "above the pose rate limit");
+      }
+    } else if (ws_.got_binary()) {
+      on_binary(
+          std::span<const std::uint8_t>(static_cast<const std::uint8_t*>(data.data()), data.size()),
+          now);
+    } else {
+      on_text(std::string_view(static_cast<const char*>(data.data()), data.size()), now);
+    }
+  }
+  rbuf_.consume(rbuf_.size());
+  do_read();
+}
+
+template <class Stream>
+void AvatarSession<Stream>::on_binary(std::span<const std::uint8_t> bytes, double now) {
+  if (!slot_) {
+    send_error(proto::ErrorCode::kNotJoined, "join first");
+    return;
+  }
+  proto::PoseMessage pose;
+  handle_check(guard_.check_binary(bytes, now, pose), pose);
+}
+
+template <class Stream>
+void AvatarSession<Stream>::handle_check(const PoseCheck& check, const proto::PoseMessage& pose) {
+  Metrics& metrics = state_.metrics();
+  if (check.verdict == PoseVerdict::kAccepted) {
+    metrics.poses_accepted.fetch_add(1, std::memory_order_relaxed);
+    slot_->post(pose);
+    last_pose_ = SteadyClock::now();
+    return;
+  }
+  metrics.poses_rejected.add(check.reason);
+  if (check.verdict == PoseVerdict::kCloseInvalid) {
+    close(static_cast<std::uint16_t>(proto::CloseCode::kInvalidInput), "invalid poses persisted");
+  } else {
+    send_error(proto::ErrorCode::kBadPose, check.reason);
+  }
+}
+
+template <class Stream>
+void AvatarSession<Stream>::on_text(std::string_view text, double now) {
+  proto::ClientMessage message;
+  const proto::DecodeError error = proto::decode_client_text(text, message);
+  if (error != proto::DecodeError::kNone) {
+    if (error == proto::DecodeError::kBadVersion) {
+      send_error(proto::ErrorCode::kBadVersion, "unsupported protocol version");
+      close(static_cast<std::uint16_t>(proto::CloseCode::kUnsupportedVersion), "bad version");
+      return;
+    }
+    if (text.find("\"pose\"") != std::string_view::npos && slot_) {
+      // A JSON pose that failed decoding counts like a bad binary pose.
+      proto::PoseMessage none;
+      handle_check(guard_.reject_decode(error), none);
+      return;
+    }
+    if (++bad_messages_ >= 20) {
+      close(static_cast<std::uint16_t>(proto::CloseCode::kProtocolError), "undecodable messages");
+      return;
+    }
+    send_error(proto::ErrorCode::kBadMessage, proto::to_string(error));
+    return;
+  }
+  bad_messages_ = 0;
+  std::visit([&](auto& m) { on_message(m, now); }, message);
+}
+
+template <class Stream>
+void AvatarSession<Stream>::on_message(proto::JoinMessage& m, double) {
+  if (slot_) {
+    send_error(proto::ErrorCode::kAlreadyJoined, "already joined");
+    return;
+  }
+  std::string user;
+  if (state_.tokens().enabled()) {
+    const std::string token = m.token.value_or(query_token_);
+    proto::JoinToken parsed;
+    const TokenStatus status = state_.tokens().verify(token, m.room, unix_now_s(), &parsed);
+    if (status != TokenStatus::kOk) {
+      state_.metrics().handshakes_refused.add(std::string("join_token_") +
+                                              std::string(to_string(status)));
+      send_error(proto::ErrorCode::kBadToken, to_string(status));
+      close(static_cast<std::uint16_t>(status == TokenStatus::kExpired
+                                           ? proto::CloseCode::kTokenExpired
+                                           : proto::CloseCode::kBadToken),
+            to_string(status));
+      return;
+    }
+    user = parsed.user;
+  }
+  JoinRequest request;
+  request.room = m.room;
+  request.name = m.name;
+  request.profile = m.profile;
+  std::shared_ptr<AvatarSlot> slot;
+  const JoinError e = state_.hub().join(request, this->weak_from_this(), slot);
+  if (e == JoinError::kRoomFull) {
+    send_error(proto::ErrorCode::kRoomFull, "room full");
+    close(static_cast<std::uint16_t>(proto::CloseCode::kRoomFull), "room full");
+    return;
+  }
+  if (e == JoinError::kTooManyRooms) {
+    send_error(proto::ErrorCode::kRoomFull, "too many rooms");
+    close(static_cast<std::uint16_t>(proto::CloseCode::kServerFull), "too many rooms");
+    return;
+  }
+  slot_ = std::move(slot);
+  joined_once_ = true;
+  if (!user.empty()) {
+    // The token's user is the identity: a second connection replaces the first (4901).
+    user_ = user;
+    if (const auto previous = state_.take_user(user_, session_id_))
+      previous->replaced_close();  // close() counts it under closes{code="4901"}
+  }
+  last_pose_ = SteadyClock::now();
+  Log(LogLevel::kInfo, "join")
+      .kv("session", session_id_)
+      .kv("room", m.room)
+      .kv("avatar", static_cast<unsigned>(slot_->avatar_id()));
+}
+
+template <class Stream>
+void AvatarSession<Stream>::on_message(proto::CalibrateMessage& m, double) {
+  if (!slot_) {
+    send_error(proto::ErrorCode::kNotJoined, "join first");
+    return;
+  }
+  state_.hub().calibrate(slot_, m);
+}
+
+template <class Stream>
+void AvatarSession<Stream>::on_message(proto::LeaveMessage&, double) {
+  if (slot_) {
+    state_.hub().leave(slot_);
+    slot_.reset();
+  }
+  close(static_cast<std::uint16_t>(proto::CloseCode::kLeft), "left");
+}
+
+template <class Stream>
+void AvatarSession<Stream>::on_message(proto::PoseMessage& m, double now) {
+  if (!slot_) {
+    send_error(proto::ErrorCode::kNotJoined, "join first");
+    return;
+  }
+  handle_check(guard_.check_decoded(m, now), m);
+}
+
+template <class Stream>
+void AvatarSession<Stream>::on_message(proto::PingMessage& m, double) {
+  proto::PongMessage pong;
+  pong.client_time_s = m.client_time_s;
+  pong.server_time_s = state_.hub().server_time_s();
+  queue_control(std::make_shared<const std::string>(proto::to_text(pong)));
+}
+
+template <class Stream>
+void AvatarSession<Stream>::send_error(proto::ErrorCode code, std::string_view message) {
+  // At most one error of each code per second (protocol.md §6): a flood of bad input must not
+  // become a flood of output.
+  const auto now = SteadyClock::now();
+  auto& last = last_error_[static_cast<std::size_t>(code) % last_error_.size()];
+  if (last != SteadyClock::time_point{} && now - last < std::chrono::seconds(1)) {
+    return;
+  }
+  last = now;
+  proto::ErrorMessage e;
+  e.code = code;
+  e.message = std::string(message.substr(0, proto::kMaxErrorMessageBytes));
+  queue_control(std::make_shared<const std::string>(proto::to_text(e)));
+}
+
+}  // namespace embody::server

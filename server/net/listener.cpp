@@ -1,0 +1,69 @@
+#include "net/listener.h"
+
+#include <boost/asio/post.hpp>
+
+#include <memory>
+#include <string>
+#include <utility>
+
+#include "net/http_session.h"
+#include "sim/log.h"
+
+namespace embody::server {
+
+Listener::Listener(std::vector<net::io_context*> lanes, SharedState& state)
+    : lanes_(std::move(lanes)), state_(state), acceptor_(*lanes_.front()) {}
+
+void Listener::open(const tcp::endpoint& endpoint, ssl::context* tls) {
+  tls_ = tls;
+  acceptor_.open(endpoint.protocol());
+  acceptor_.set_option(net::socket_base::reuse_address(true));
+  acceptor_.bind(endpoint);
+  acceptor_.listen(net::socket_base::max_listen_connections);
+}
+
+void Listener::close() {
+  beast::error_code ignored;
+  acceptor_.close(ignored);
+}
+
+void Listener::do_accept() {
+  const std::size_t lane = next_lane_++ % lanes_.size();
+  acceptor_.async_accept(*lanes_[lane], [this, lane](beast::error_code ec, Socket socket) {
+    if (ec) {
+      if (ec == net::error::operation_aborted || !acceptor_.is_open())
+        return;
+      Log(LogLevel::kWarn, "accept_failed").kv("error", ec.message());
+    } else {
+      start_session(std::move(socket), lane);
+    }
+    if (!state_.shutting_down())
+      do_accept();
+  });
+}
+
+void Listener::start_session(Socket socket, std::size_t lane) {
+  beast::error_code ignored;
+  socket.set_option(tcp::no_delay(true), ignored);  // frames leave at once, no Nagle delay
+  socket.set_option(net::socket_base::send_buffer_size(state_.config().send_buffer_bytes), ignored);
+  std::string peer;
+  {
+    auto ep = socket.remote_endpoint(ignored);
+    peer = ep.address().to_string() + ":" + std::to_string(ep.port());
+  }
+  // Start the session on its own thread: from here on only that thread touches it.
+  net::post(socket.get_executor(),
+            [this, lane, peer = std::move(peer), socket = std::move(socket)]() mutable {
+              if (tls_ != nullptr) {
+                std::make_shared<HttpSession<TlsStream>>(
+                    TlsStream(PlainStream(std::move(socket)), *tls_), lane, state_, std::move(peer))
+                    ->run();
+              } else {
+                std::make_shared<HttpSession<PlainStream>>(PlainStream(std::move(socket)), lane,
+                                                           state_, std::move(peer))
+                    ->run();
+              }
+            });
+}
+
+}  // namespace embody::server

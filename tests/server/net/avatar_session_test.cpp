@@ -1,0 +1,325 @@
+// AvatarSession's outgoing queue and close paths in memory: the session runs on a
+// beast::test::stream pair (no sockets) behind a send window that the test opens and closes, so a
+// peer that stops reading is a write that never completes, exactly as a full socket buffer makes
+// it. Each test asserts the metrics the operator sees (frames_sent / frames_dropped, closes by
+// code, the connections gauge) and that the session object is gone at the end.
+#include "net/avatar_session_impl.h"
+
+#include <gtest/gtest.h>
+
+#include <boost/beast/_experimental/test/stream.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace embody::server {
+namespace {
+
+using TestStream = beast::test::stream;
+
+/// The bytes a peer will still take before writes wait (its socket buffer). A write that finds
+/// no room parks until open() or the stream's close().
+struct SendWindow {
+  std::size_t bytes_left = std::numeric_limits<std::size_t>::max();
+  std::function<void(beast::error_code)> parked;  // resumes (no error) or fails the waiting write
+
+  void open() {
+    bytes_left = std::numeric_limits<std::size_t>::max();
+    resume({});
+  }
+  void resume(beast::error_code ec) {
+    if (auto p = std::exchange(parked, nullptr))
+      p(ec);
+  }
+  bool write_waiting() const { return static_cast<bool>(parked); }
+};
+
+/// beast::test::stream with a SendWindow on its writes. It is its own lowest layer, so the
+/// session's drop_connection() calls close() here, which fails a parked write as a socket's close
+/// would (operation_aborted).
+class WindowedStream {
+ public:
+  using executor_type = TestStream::executor_type;
+
+  WindowedStream(TestStream inner, std::shared_ptr<SendWindow> window)
+      : inner_(std::move(inner)), window_(std::move(window)) {}
+  WindowedStream(WindowedStream&&) = default;
+
+  executor_type get_executor() { return inner_.get_executor(); }
+  TestStream& inner() { return inner_; }
+
+  void close() {
+    inner_.close();
+    window_->resume(net::error::operation_aborted);
+  }
+
+  template <class Buffers, class Handler>
+  auto async_read_some(const Buffers& buffers, Handler&& handler) {
+    return inner_.async_read_some(buffers, std::forward<Handler>(handler));
+  }
+
+  template <class Buffers, class Handler>
+  auto async_write_some(const Buffers& buffers, Handler&& handler) {
+    return net::async_initiate<Handler, void(beast::error_code, std::size_t)>(
+        [this](auto h, const Buffers& b) { start_write(b, std::move(h)); }, handler, buffers);
+  }
+
+ private:
+  template <class Buffers, class Handler>
+  void start_write(const Buffers& buffers, Handler handler) {
+    if (window_->bytes_left == 0) {
+      auto held = std::make_shared<Handler>(std::move(handler));
+      window_->parked = [this, buffers, held](beast::error_code ec) {
+        if (ec) {
+          net::post(get_executor(), [held, ec] { std::move (*held)(ec, std::size_t{0}); });
+          return;
+        }
+        start_write(buffers, std::move(*held));
+      };
+      return;
+    }
+    const std::size_t n = std::min(window_->bytes_left, beast::buffer_bytes(buffers));
+    window_->bytes_left -= n;
+    inner_.async_write_some(beast::buffers_prefix(n, buffers), std::move(handler));
+  }
+
+  TestStream inner_;
+  std::shared_ptr<SendWindow> window_;
+};
+
+// The WebSocket layer tears the transport down (after the closing handshake) and closes it (on a
+// failed one) through these, found by ADL.
+template <class Handler>
+void async_teardown(beast::role_type role, WindowedStream& s, Handler&& handler) {
+  beast::test::async_teardown(role, s.inner(), std::forward<Handler>(handler));
+}
+void beast_close_socket(WindowedStream& s) {
+  s.close();
+}
+
+using Session = AvatarSession<WindowedStream>;
+
+SharedBytes frame_of(std::uint8_t tag, std::size_t size = 200) {
+  return std::make_shared<const std::vector<std::uint8_t>>(size, tag);
+}
+
+class AvatarSessionTest : public ::testing::Test {
+ protected:
+  AvatarSessionTest() {
+    config_.stall_timeout_ms = 60'000;  // tests that want a stall set their own
+    config_.join_timeout_s = 60;        // the sessions here never join
+  }
+
+  /// Upgrades a session over the in-memory pair and returns it once the client's handshake is
+  /// done. The session keeps only a weak reference in the test: it lives by its own handlers.
+  std::weak_ptr<Session> open_session() {
+    TestStream server_side(ioc_);
+    client_.next_layer().connect(server_side);
+    bool handshake_done = false;
+    beast::error_code handshake_ec;
+    client_.set_option(websocket::stream_base::decorator([](websocket::request_type& req) {
+      req.set(http::field::sec_websocket_protocol, proto::kSubprotocol);
+    }));
+    client_.async_handshake("127.0.0.1", std::string(proto::kEndpointPath),
+                            [&](beast::error_code ec) {
+                              handshake_ec = ec;
+                              handshake_done = true;
+                            });
+    run_until([&] { return server_side.buffer().size() > 0; });
+    http::request<http::string_body> req;
+    beast::flat_buffer buffer;
+    http::read(server_side, buffer, req);
+    auto session = std::make_shared<Session>(WindowedStream(std::move(server_side), window_), 0,
+                                             state_, "", "test-peer", true);
+    session->run(std::move(req));
+    run_until([&] { return handshake_done; });
+    EXPECT_FALSE(handshake_ec) << handshake_ec.message();
+    EXPECT_EQ(metrics_.connections.load(), 1);
+    return session;
+  }
+
+  /// Client side: collect every message the session sends until the connection ends.
+  void start_reading() {
+    client_.async_read(client_buffer_, [this](beast::error_code ec, std::size_t) {
+      if (ec) {
+        client_error_ = ec;
+        return;
+      }
+      const auto data = client_buffer_.cdata();
+      const auto* bytes = static_cast<const std::uint8_t*>(data.data());
+      received_.emplace_back(bytes, bytes + data.size());
+      client_buffer_.consume(client_buffer_.size());
+      start_reading();
+    });
+  }
+
+  /// Runs the handlers until `done` or `timeout`; true when `done`.
+  template <class Pred>
+  bool run_until(Pred done, std::chrono::milliseconds timeout = std::chrono::milliseconds(4000)) {
+    const auto deadline = SteadyClock::now() + timeout;
+    while (!done() && SteadyClock::now() < deadline) {
+      ioc_.restart();
+      ioc_.run_for(std::chrono::milliseconds(5));
+    }
+    return done();
+  }
+  void run_for(std::chrono::milliseconds d) {
+    run_until([] { return false; }, d);
+  }
+
+  /// The session has finished (unregistered, gauge down) and its object is gone.
+  bool ended(const std::weak_ptr<Session>& s) {
+    return s.expired() && state_.session_count() == 0 && metrics_.connections.load() == 0;
+  }
+
+  // Outlive the io_context: handlers it destroys may still finish a session.
+  Config config_;
+  Metrics metrics_;
+  Hub hub_{HubOptions{}, metrics_};
+  SharedState state_{config_, hub_, metrics_};
+  net::io_context ioc_;
+  std::shared_ptr<SendWindow> window_ = std::make_shared<SendWindow>();
+  websocket::stream<TestStream> client_{ioc_};
+  beast::flat_buffer client_buffer_;
+  std::vector<std::vector<std::uint8_t>> received_;
+  beast::error_code client_error_;
+};
+
+// One frame in flight, at most one pending: a newer frame replaces the unsent one and counts as
+// dropped; the one in flight still arrives whole.
+TEST_F(AvatarSessionTest, FramesBehindAWaitingWriteReplaceEachOtherAndCountAsDropped) {
+  const auto weak = open_session();
+  start_reading();
+  window_->bytes_left = 0;  // the peer stops reading
+  auto session = weak.lock();
+  session->send_frame(frame_of(1));
+  session->send_frame(frame_of(2));
+  session->send_frame(frame_of(3));
+  run_until([&] { return window_->write_waiting(); });
+  run_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(metrics_.frames_dropped.load(), 1u) << "frame 2 replaced by frame 3";
+  EXPECT_EQ(metrics_.frames_sent.load(), 0u) << "frame 1 is still waiting";
+
+  window_->open();  // the peer reads again
+  ASSERT_TRUE(run_until([&] { return received_.size() == 2; }));
+  run_for(std::chrono::milliseconds(20));
+  ASSERT_EQ(received_.size(), 2u);
+  EXPECT_EQ(received_[0], *frame_of(1));
+  EXPECT_EQ(received_[1], *frame_of(3));
+  EXPECT_EQ(metrics_.frames_sent.load(), 2u);
+  EXPECT_EQ(metrics_.frames_dropped.load(), 1u);
+  EXPECT_EQ(metrics_.closes.get("4101"), 0u);
+  EXPECT_EQ(metrics_.connections.load(), 1);
+}
+
+// Control messages are never dropped: kMaxQueuedControls wait behind the one in flight, and the
+// next one closes the session with 4101 slow consumer, which then ends within the close grace.
+TEST_F(AvatarSessionTest, ControlMessagesBeyondTheQueueBoundCloseWithSlowConsumer) {
+  const auto weak = open_session();
+  window_->bytes_left = 0;
+  auto session = weak.lock();
+  const auto text = std::make_shared<const std::string>(R"({"type":"pong"})");
+  for (std::size_t i = 0; i < Session::kMaxQueuedControls + 1; ++i)
+    session->send_control(text);  // one in flight, the bound's worth queued
+  run_for(std::chrono::milliseconds(20));
+  EXPECT_TRUE(window_->write_waiting());
+  EXPECT_EQ(metrics_.closes.get("4101"), 0u) << "exactly the bound queued is still allowed";
+
+  session->send_control(text);
+  run_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(metrics_.closes.get("4101"), 1u);
+  session.reset();
+  // The peer never reads, so the closing handshake cannot finish: the connection is dropped
+  // after kCloseGrace and the waiting write fails.
+  EXPECT_TRUE(
+      run_until([&] { return ended(weak); }, Session::kCloseGrace + std::chrono::seconds(1)));
+  EXPECT_EQ(metrics_.closes.get("4101"), 1u);
+  EXPECT_EQ(metrics_.frames_sent.load(), 0u);
+}
+
+// A write still waiting after stall_timeout_ms: the next frame closes with 4101 at once.
+TEST_F(AvatarSessionTest, FrameAfterTheStallTimeoutClosesWithSlowConsumer) {
+  config_.stall_timeout_ms = 100;
+  const auto weak = open_session();
+  window_->bytes_left = 0;
+  auto session = weak.lock();
+  session->send_frame(frame_of(1));
+  run_for(std::chrono::milliseconds(30));
+  session->send_frame(frame_of(2));  // before the deadline: pending, no close
+  run_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(metrics_.closes.get("4101"), 0u);
+
+  run_for(std::chrono::milliseconds(100));  // now past the deadline
+  session->send_frame(frame_of(3));
+  run_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(metrics_.closes.get("4101"), 1u);
+  EXPECT_EQ(metrics_.frames_dropped.load(), 0u) << "frame 3 was refused, not queued";
+  session.reset();
+  EXPECT_TRUE(
+      run_until([&] { return ended(weak); }, Session::kCloseGrace + std::chrono::seconds(1)));
+  EXPECT_EQ(metrics_.frames_sent.load(), 0u);
+}
+
+// With no further traffic the once-a-second watch notices the stalled write.
+TEST_F(AvatarSessionTest, StalledWriteWithNoFurtherTrafficClosesWithinASecond) {
+  config_.stall_timeout_ms = 100;
+  const auto weak = open_session();
+  window_->bytes_left = 0;
+  weak.lock()->send_frame(frame_of(1));
+  EXPECT_TRUE(
+      run_until([&] { return metrics_.closes.get("4101") == 1; }, std::chrono::milliseconds(2500)));
+  EXPECT_TRUE(
+      run_until([&] { return ended(weak); }, Session::kCloseGrace + std::chrono::seconds(1)));
+  EXPECT_EQ(metrics_.closes.get("4101"), 1u);
+  EXPECT_EQ(metrics_.frames_sent.load(), 0u);
+}
+
+// The server closes (shutdown, 1001) while a frame is being written: nothing more is queued,
+// the session ends, and the aborted frame is not counted as sent.
+TEST_F(AvatarSessionTest, ServerCloseDuringAWriteEndsTheSession) {
+  const auto weak = open_session();
+  window_->bytes_left = 0;
+  auto session = weak.lock();
+  session->send_frame(frame_of(1));
+  run_until([&] { return window_->write_waiting(); });
+  session->shutdown_close();
+  session->send_frame(frame_of(2));  // after the close: ignored
+  session.reset();
+  run_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(metrics_.closes.get("1001"), 1u);
+  EXPECT_TRUE(
+      run_until([&] { return ended(weak); }, Session::kCloseGrace + std::chrono::seconds(1)));
+  EXPECT_EQ(metrics_.frames_sent.load(), 0u);
+  EXPECT_EQ(metrics_.frames_dropped.load(), 0u);
+  EXPECT_EQ(metrics_.closes.get("1001"), 1u);
+}
+
+// The peer vanishes halfway through a frame: the read fails first (an abnormal close, counted
+// once), then the rest of the write fails with a reset; the session finishes once, so the gauge
+// returns to 0 and not below.
+TEST_F(AvatarSessionTest, PeerGoneDuringAWriteFinishesOnceWithAnAbnormalClose) {
+  const auto weak = open_session();
+  window_->bytes_left = 50;  // a quarter of the frame fits
+  weak.lock()->send_frame(frame_of(1));
+  run_until([&] { return window_->write_waiting(); });
+  client_.next_layer().close();
+  run_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(metrics_.closes.get("abnormal"), 1u);
+  EXPECT_EQ(metrics_.connections.load(), 0);
+  EXPECT_FALSE(weak.expired()) << "the write still holds the session";
+
+  window_->resume(net::error::connection_reset);  // the kernel reports the reset on the write
+  EXPECT_TRUE(run_until([&] { return ended(weak); }));
+  EXPECT_EQ(metrics_.connections.load(), 0);
+  EXPECT_EQ(metrics_.frames_sent.load(), 0u);
+  EXPECT_EQ(metrics_.closes.get("abnormal"), 1u);
+}
+
+}  // namespace
+}  // namespace embody::server
