@@ -7,6 +7,7 @@ add_library(embody_sim STATIC
   sim/metrics.cpp
   sim/pose_guard.cpp
   sim/hub.cpp
+  sim/hub_tick.cpp
   sim/recording.cpp
   sim/demo_bots.cpp
   app/config.cpp)
