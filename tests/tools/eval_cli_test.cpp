@@ -92,7 +92,7 @@ TEST_F(EvalCli, EvaluatesATinyMbNamedClipAndWritesJsonAndDump) {
 
 TEST_F(EvalCli, ScoresTheStatueWithTheSameMetricsAndRefusesSolverOptionsForIt) {
   const std::string clip =
-      write("tiny_mb.bvh", embody::eval::testing::mb_clip_with_tpose(240, 0.0));
+      write("tiny_mb.bvh", embody::mocap::testing::mb_clip_with_tpose(240, 0.0));
   const std::string json = (dir_ / "statue.json").string();
   const CliRun r = run("--mode statue --json " + json + " " + clip);
   ASSERT_EQ(r.status, 0) << r.output;
