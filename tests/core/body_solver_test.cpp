@@ -1244,17 +1244,19 @@ std::uint64_t run_scripted(const SolverParams& params) {
   return h;
 }
 
-TEST(Determinism, SameInputsGiveBitIdenticalOutputs) {
-  EXPECT_EQ(run_scripted(SolverParams::seed()), run_scripted(SolverParams::seed()));
-  EXPECT_EQ(run_scripted(SolverParams::embody()), run_scripted(SolverParams::embody()));
+// The committed hashes of 10,000 scripted ticks, one per shipped preset (the server runs embody).
+// They change whenever the solver's arithmetic changes; update them deliberately, and say why in
+// the commit. A hash computed twice in one process could not catch a change; these can.
+TEST(Determinism, SeedMatchesItsCommittedHash) {
+  constexpr std::uint64_t kExpected = 0xebfae6f864915aafull;
+  const std::uint64_t got = run_scripted(SolverParams::seed());
+  EXPECT_EQ(got, kExpected) << std::hex << "got 0x" << got;
 }
 
-// The committed hash of 10,000 scripted ticks with the seed parameters. It changes whenever the
-// solver's arithmetic changes; update it deliberately (and say why in the commit).
-TEST(Determinism, TenThousandScriptedTicksMatchTheCommittedHash) {
-  constexpr std::uint64_t kExpected = 0xebfae6f864915aafull;
-  EXPECT_EQ(run_scripted(SolverParams::seed()), kExpected)
-      << std::hex << "got 0x" << run_scripted(SolverParams::seed());
+TEST(Determinism, EmbodyMatchesItsCommittedHash) {
+  constexpr std::uint64_t kExpected = 0x7fc85b3941c944edull;
+  const std::uint64_t got = run_scripted(SolverParams::embody());
+  EXPECT_EQ(got, kExpected) << std::hex << "got 0x" << got;
 }
 
 }  // namespace

@@ -1,6 +1,9 @@
 // Behaviour of the JSON control-message codec (proto/include/embody/proto/text.h).
 #include "embody/proto/text.h"
 
+#include <set>
+#include <string_view>
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -101,7 +104,7 @@ TEST(TextCodec, GarbageNeverThrows) {
   }
 }
 
-TEST(ErrorNames, AreStableAndDistinct) {
+TEST(ErrorNames, AreStable) {
   EXPECT_EQ(to_string(DecodeError::kNonUnitQuaternion), "non_unit_quaternion");
   EXPECT_EQ(to_string(CloseCode::kBadToken), "bad_token");
   EXPECT_EQ(static_cast<int>(CloseCode::kBadOrigin), 4002);
@@ -109,6 +112,41 @@ TEST(ErrorNames, AreStableAndDistinct) {
   ASSERT_TRUE(error_code_from_string("rate_limited", c));
   EXPECT_EQ(c, ErrorCode::kRateLimited);
   EXPECT_FALSE(error_code_from_string("nope", c));
+}
+
+// Every name a client can see is distinct within its table, and to_string gives the table's name
+// for every value, so two errors never read the same on the wire or in a log.
+template <typename Names>
+void expect_distinct(const Names& names, const char* table) {
+  std::set<std::string_view> seen;
+  for (std::string_view name : names) {
+    EXPECT_FALSE(name.empty()) << table;
+    EXPECT_TRUE(seen.insert(name).second) << table << " repeats '" << name << "'";
+  }
+}
+
+TEST(ErrorNames, AreDistinctAndMatchToString) {
+  expect_distinct(kDecodeErrorNames, "kDecodeErrorNames");
+  expect_distinct(kEncodeErrorNames, "kEncodeErrorNames");
+  expect_distinct(kErrorCodeNames, "kErrorCodeNames");
+  for (std::size_t i = 0; i < kDecodeErrorCount; ++i) {
+    EXPECT_EQ(to_string(static_cast<DecodeError>(i)), kDecodeErrorNames[i]);
+  }
+  for (std::size_t i = 0; i < kErrorCodeCount; ++i) {
+    const auto code = static_cast<ErrorCode>(i);
+    EXPECT_EQ(to_string(code), kErrorCodeNames[i]);
+    ErrorCode parsed{};
+    ASSERT_TRUE(error_code_from_string(kErrorCodeNames[i], parsed)) << kErrorCodeNames[i];
+    EXPECT_EQ(parsed, code);
+  }
+  std::set<std::string_view> close_names;
+  std::set<int> close_values;
+  for (const auto& [code, name] : kCloseCodeNames) {
+    EXPECT_EQ(to_string(code), name);
+    EXPECT_TRUE(close_names.insert(name).second) << "close name '" << name << "' repeats";
+    EXPECT_TRUE(close_values.insert(static_cast<int>(code)).second)
+        << "close code repeats: " << name;
+  }
 }
 
 }  // namespace
