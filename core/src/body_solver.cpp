@@ -17,10 +17,6 @@ namespace {
 
 const glm::vec3 kUp{0.f, 1.f, 0.f};
 
-int J(Joint joint) {
-  return index_of(joint);
-}
-
 // The rotation by the angle a about +Y, from cos a and sin a (no trigonometry): the half-angle
 // quaternion is normalize(1 + cos, sin) or, accurately near a half turn, normalize(sin, 1 - cos),
 // which is the same rotation.
@@ -212,12 +208,15 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
   proportions.leg_slack = params.leg_slack_ratio;
   humanoid_rest_offsets(profile.sex, stature, proportions, rest_offsets_ls_);
   // The eyes (HMD) relative to the head joint, in the head's frame (avatar: +Z forward).
-  eye_offset_ms_ = glm::vec3(0.f, (params.eye_height_ratio - proportions.chin_height) * stature,
-                             proportions.eye_forward * stature);
-  head_length_m_ = stature - rest_offsets_ls_[J(Joint::head)].y -
-                   (rest_offsets_ls_[J(Joint::neck)].y + rest_offsets_ls_[J(Joint::upper_chest)].y +
-                    rest_offsets_ls_[J(Joint::chest)].y + rest_offsets_ls_[J(Joint::spine)].y +
-                    rest_offsets_ls_[J(Joint::hips)].y);
+  eye_offset_head_ls_ =
+      glm::vec3(0.f, (params.eye_height_ratio - proportions.chin_height) * stature,
+                proportions.eye_forward * stature);
+  head_length_m_ =
+      stature - rest_offsets_ls_[index_of(Joint::head)].y -
+      (rest_offsets_ls_[index_of(Joint::neck)].y +
+       rest_offsets_ls_[index_of(Joint::upper_chest)].y +
+       rest_offsets_ls_[index_of(Joint::chest)].y + rest_offsets_ls_[index_of(Joint::spine)].y +
+       rest_offsets_ls_[index_of(Joint::hips)].y);
   hand_m_ = 0.5f * proportions.hand_length * stature;  // wrist to 3rd metacarpale ~ half the hand
   foot_m_ = proportions.foot_length * stature;
 
@@ -228,10 +227,10 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
     segment_com_fraction_[i] = table[i].com_from_proximal;
     total_mass_kg_ += segment_mass_kg_[i] * (i >= int(Segment::upper_arm) ? 2.f : 1.f);
   }
-  upper_arm_m_ = glm::length(rest_offsets_ls_[J(Joint::left_lower_arm)]);
-  forearm_m_ = glm::length(rest_offsets_ls_[J(Joint::left_hand)]);
-  thigh_m_ = glm::length(rest_offsets_ls_[J(Joint::left_lower_leg)]);
-  shank_m_ = glm::length(rest_offsets_ls_[J(Joint::left_foot)]);
+  upper_arm_m_ = glm::length(rest_offsets_ls_[index_of(Joint::left_lower_arm)]);
+  forearm_m_ = glm::length(rest_offsets_ls_[index_of(Joint::left_hand)]);
+  thigh_m_ = glm::length(rest_offsets_ls_[index_of(Joint::left_lower_leg)]);
+  shank_m_ = glm::length(rest_offsets_ls_[index_of(Joint::left_foot)]);
 
   last_hmd_ = standing.hmd;
   last_left_ = standing.left_controller;
@@ -249,11 +248,11 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
   turn_heading_ws_ = body_heading_ws_;
   stance_half_width_m_ = params.stance_width_m > 0.f
                              ? 0.5f * params.stance_width_m
-                             : std::fabs(rest_offsets_ls_[J(Joint::left_upper_leg)].x);
+                             : std::fabs(rest_offsets_ls_[index_of(Joint::left_upper_leg)].x);
   // Feet under the hips, planted, facing the body's heading.
   const glm::quat head_rot = standing.hmd.orientation_ws * kYawPi;
-  const glm::vec3 head_ws = standing.hmd.position_ws - head_rot * eye_offset_ms_;
-  hips_ws_ = {head_ws.x, ground + rest_offsets_ls_[J(Joint::hips)].y, head_ws.z};
+  const glm::vec3 head_ws = standing.hmd.position_ws - head_rot * eye_offset_head_ls_;
+  hips_ws_ = {head_ws.x, ground + rest_offsets_ls_[index_of(Joint::hips)].y, head_ws.z};
   hips_velocity_ws_ = glm::vec3(0.f);
   for (int f = 0; f < 2; ++f) {
     FootRuntime& foot = feet_[f];
@@ -576,14 +575,14 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   }
   const glm::quat body_rot = heading_rotation(hips_heading_ws_);
   const glm::quat head_rot = hmd.orientation_ws * kYawPi;
-  const glm::vec3 head_ws = hmd.position_ws - head_rot * eye_offset_ms_;
+  const glm::vec3 head_ws = hmd.position_ws - head_rot * eye_offset_head_ls_;
   // Neck half-way between the body's heading and the head (normalised lerp on the short arc).
   const glm::quat head_near = glm::dot(body_rot, head_rot) < 0.f ? -head_rot : head_rot;
   const glm::quat neck_rot = glm::normalize(body_rot + head_near);
-  const glm::vec3 neck_ws = head_ws - neck_rot * rest_offsets_ls_[J(Joint::head)];
-  const float trunk_m = rest_offsets_ls_[J(Joint::spine)].y + rest_offsets_ls_[J(Joint::chest)].y +
-                        rest_offsets_ls_[J(Joint::upper_chest)].y +
-                        rest_offsets_ls_[J(Joint::neck)].y;
+  const glm::vec3 neck_ws = head_ws - neck_rot * rest_offsets_ls_[index_of(Joint::head)];
+  const float trunk_m =
+      rest_offsets_ls_[index_of(Joint::spine)].y + rest_offsets_ls_[index_of(Joint::chest)].y +
+      rest_offsets_ls_[index_of(Joint::upper_chest)].y + rest_offsets_ls_[index_of(Joint::neck)].y;
   glm::vec3 lean{0.f};
   if (p.hip_hinge_max_m > 0.f) {
     // [embody] Hip hinge: the hips stay over the feet while the head leans out to the limit.
@@ -610,7 +609,8 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     float pelvis_drop = p.crouch_pelvis_share * drop;
     if (p.crouch_pelvis_max_drop_share > 0.f) {
       // [embody] The knees fold only so far: the pelvis' share saturates, the hinge takes the rest.
-      const float max_drop = p.crouch_pelvis_max_drop_share * rest_offsets_ls_[J(Joint::hips)].y;
+      const float max_drop =
+          p.crouch_pelvis_max_drop_share * rest_offsets_ls_[index_of(Joint::hips)].y;
       // x m / (m + x): slope 1 at the top, never past m; no libm (the tick stays bit-exact).
       pelvis_drop = pelvis_drop * max_drop / (max_drop + pelvis_drop);
     }
@@ -623,7 +623,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   }
   if (p.hunch_from_hands_gain > 0.f) {
     // [embody] Hunch: hands hanging behind the eyes mean the trunk leans forward.
-    const float shoulder_y = neck_ws.y - 0.5f * rest_offsets_ls_[J(Joint::head)].y;
+    const float shoulder_y = neck_ws.y - 0.5f * rest_offsets_ls_[index_of(Joint::head)].y;
     float sum = 0.f;
     int count = 0;
     for (int side = 0; side < 2; ++side) {
@@ -636,7 +636,8 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
         ++count;
       }
     }
-    const float excess = count > 0 ? std::max(0.f, sum / float(count) - eye_offset_ms_.z) : 0.f;
+    const float excess =
+        count > 0 ? std::max(0.f, sum / float(count) - eye_offset_head_ls_.z) : 0.f;
     const float hunch_target = p.hunch_from_hands_gain * excess;
     hunch_m_ = first_step_ && p.settle_on_first_tick
                    ? hunch_target
@@ -662,8 +663,8 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   }
   if (matching) {
     // [match] The pelvis where the matched frame has it: its hip joints' midpoint on the target.
-    const glm::vec3 mid_hips_ls = 0.5f * (rest_offsets_ls_[J(Joint::left_upper_leg)] +
-                                          rest_offsets_ls_[J(Joint::right_upper_leg)]);
+    const glm::vec3 mid_hips_ls = 0.5f * (rest_offsets_ls_[index_of(Joint::left_upper_leg)] +
+                                          rest_offsets_ls_[index_of(Joint::right_upper_leg)]);
     hips_ws_ = match_out_.pelvis_ws - body_rot * mid_hips_ls;
     hips_velocity_ws_ = glm::vec3(0.f);
   } else if (first_step_) {
@@ -700,7 +701,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
 
   // --- Pose every joint (world space). -----------------------------------------------------------
   auto& w = out.world;
-  w[J(Joint::hips)] = {hips_ws_, body_rot};
+  w[index_of(Joint::hips)] = {hips_ws_, body_rot};
   const glm::vec3 trunk_axis = safe_normalize(neck_ws - hips_ws_, kUp);
   const float trunk_scale = glm::length(neck_ws - hips_ws_) / trunk_m;
   const glm::quat trunk_rot =
@@ -725,19 +726,20 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   {
     glm::vec3 at = hips_ws_;
     for (Joint j : {Joint::spine, Joint::chest, Joint::upper_chest, Joint::neck}) {
-      at += trunk_rot * (rest_offsets_ls_[J(j)] * trunk_scale);
-      w[J(j)] = {at, j == Joint::upper_chest ? upper_rot : trunk_rot};
+      at += trunk_rot * (rest_offsets_ls_[index_of(j)] * trunk_scale);
+      w[index_of(j)] = {at, j == Joint::upper_chest ? upper_rot : trunk_rot};
     }
-    w[J(Joint::neck)] = {neck_ws, neck_rot};
-    w[J(Joint::head)] = {head_ws, head_rot};
+    w[index_of(Joint::neck)] = {neck_ws, neck_rot};
+    w[index_of(Joint::head)] = {head_ws, head_rot};
   }
 
   // Arms: shoulders fixed to the upper chest, two-bone IK to the wrist with an elbow pole.
-  const glm::vec3& upper_chest_ws = w[J(Joint::upper_chest)].position;
+  const glm::vec3& upper_chest_ws = w[index_of(Joint::upper_chest)].position;
   for (int side = 0; side < 2; ++side) {
     const Foot which = static_cast<Foot>(side);
     const float s = side == 0 ? 1.f : -1.f;
-    const int shoulder = side == 0 ? J(Joint::left_shoulder) : J(Joint::right_shoulder);
+    const int shoulder =
+        side == 0 ? index_of(Joint::left_shoulder) : index_of(Joint::right_shoulder);
     const bool tracked = (mask & (side == 0 ? kLeftValid : kRightValid)) != 0;
     const Pose& controller = side == 0 ? last_left_ : last_right_;
     w[shoulder] = {upper_chest_ws + upper_rot * rest_offsets_ls_[shoulder], upper_rot};
@@ -794,7 +796,8 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
 
   // Legs: hip joints on the pelvis, two-bone IK to the ankle above the foot's ground point.
   for (int side = 0; side < 2; ++side) {
-    const int upper_leg = side == 0 ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg);
+    const int upper_leg =
+        side == 0 ? index_of(Joint::left_upper_leg) : index_of(Joint::right_upper_leg);
     const FootRuntime& foot = feet_[side];
     const glm::quat foot_rot = heading_rotation(foot.heading_ws);
     const glm::vec3 hip_ws = hip_joint_ws(side, hips_ws_, body_rot);
@@ -887,13 +890,14 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
 
 glm::vec3 BodySolver::hip_joint_ws(int side, const glm::vec3& hips_ws,
                                    const glm::quat& hips_rot) const {
-  const int upper_leg = side == 0 ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg);
+  const int upper_leg =
+      side == 0 ? index_of(Joint::left_upper_leg) : index_of(Joint::right_upper_leg);
   return hips_ws + hips_rot * rest_offsets_ls_[upper_leg];
 }
 
 float BodySolver::ankle_above_sole_m(int side) const {
   // The toes' rest offset below the ankle is 0.7 of the ankle's height (the toes sit 0.3 up).
-  const int toes = side == 0 ? J(Joint::left_toes) : J(Joint::right_toes);
+  const int toes = side == 0 ? index_of(Joint::left_toes) : index_of(Joint::right_toes);
   return -rest_offsets_ls_[toes].y / 0.7f;
 }
 
@@ -915,14 +919,14 @@ void BodySolver::compute_com(SolveOutput& out) const {
   // §2.1: COM = Σ m_i P_i / Σ m_i with P_i each segment's own COM, placed along the segment by
   // de Leva's longitudinal CM positions (body_profile.cpp).
   const auto& w = out.world;
-  const auto pos = [&](Joint j) { return w[J(j)].position; };
+  const auto pos = [&](Joint j) { return w[index_of(j)].position; };
   const auto along = [&](Segment s, const glm::vec3& proximal, const glm::vec3& distal) {
     return proximal + segment_com_fraction_[int(s)] * (distal - proximal);
   };
   glm::vec3 sum{0.f};
   const auto add = [&](Segment s, const glm::vec3& p) { sum += segment_mass_kg_[int(s)] * p; };
   const glm::vec3 vertex =
-      pos(Joint::head) + w[J(Joint::head)].rotation * glm::vec3(0.f, head_length_m_, 0.f);
+      pos(Joint::head) + w[index_of(Joint::head)].rotation * glm::vec3(0.f, head_length_m_, 0.f);
   add(Segment::head, along(Segment::head, vertex, pos(Joint::head)));
   add(Segment::upper_trunk, along(Segment::upper_trunk, pos(Joint::neck), pos(Joint::chest)));
   add(Segment::middle_trunk, along(Segment::middle_trunk, pos(Joint::chest), pos(Joint::spine)));
@@ -930,14 +934,14 @@ void BodySolver::compute_com(SolveOutput& out) const {
   const float hand_m = hand_m_;
   const float foot_m = foot_m_;
   for (int side = 0; side < 2; ++side) {
-    const int ua = side == 0 ? J(Joint::left_upper_arm) : J(Joint::right_upper_arm);
+    const int ua = side == 0 ? index_of(Joint::left_upper_arm) : index_of(Joint::right_upper_arm);
     const float s = side == 0 ? 1.f : -1.f;
     add(Segment::upper_arm, along(Segment::upper_arm, w[ua].position, w[ua + 1].position));
     add(Segment::forearm, along(Segment::forearm, w[ua + 1].position, w[ua + 2].position));
     const glm::vec3 met3 =
         w[ua + 2].position + w[ua + 2].rotation * glm::vec3(s * hand_m, 0.f, 0.f);
     add(Segment::hand, along(Segment::hand, w[ua + 2].position, met3));
-    const int ul = side == 0 ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg);
+    const int ul = side == 0 ? index_of(Joint::left_upper_leg) : index_of(Joint::right_upper_leg);
     add(Segment::thigh, along(Segment::thigh, w[ul].position, w[ul + 1].position));
     add(Segment::shank, along(Segment::shank, w[ul + 1].position, w[ul + 2].position));
     const glm::quat& foot_rot = w[ul + 2].rotation;

@@ -203,24 +203,29 @@ void humanoid_rest_offsets(Sex sex, float stature_m, const HumanoidProportions& 
   const float upper_trunk = p.upper_trunk_share * trunk;
   const float middle_trunk = p.middle_trunk_share * trunk;
   const float lower_trunk = trunk - upper_trunk - middle_trunk;
-  const auto J = [](Joint j) { return index_of(j); };
-  pos[J(Joint::hips)] = {0.f, p.hip_height * h, 0.f};
-  pos[J(Joint::spine)] = pos[J(Joint::hips)] + glm::vec3(0.f, lower_trunk, 0.f);    // navel
-  pos[J(Joint::chest)] = pos[J(Joint::spine)] + glm::vec3(0.f, middle_trunk, 0.f);  // xiphoid
-  pos[J(Joint::upper_chest)] = pos[J(Joint::chest)] + glm::vec3(0.f, 0.5f * upper_trunk, 0.f);
-  pos[J(Joint::neck)] = pos[J(Joint::upper_chest)] + glm::vec3(0.f, 0.5f * upper_trunk, 0.f);
-  pos[J(Joint::head)] = {0.f, p.chin_height * h, 0.f};
+  pos[index_of(Joint::hips)] = {0.f, p.hip_height * h, 0.f};
+  pos[index_of(Joint::spine)] =
+      pos[index_of(Joint::hips)] + glm::vec3(0.f, lower_trunk, 0.f);  // navel
+  pos[index_of(Joint::chest)] =
+      pos[index_of(Joint::spine)] + glm::vec3(0.f, middle_trunk, 0.f);  // xiphoid
+  pos[index_of(Joint::upper_chest)] =
+      pos[index_of(Joint::chest)] + glm::vec3(0.f, 0.5f * upper_trunk, 0.f);
+  pos[index_of(Joint::neck)] =
+      pos[index_of(Joint::upper_chest)] + glm::vec3(0.f, 0.5f * upper_trunk, 0.f);
+  pos[index_of(Joint::head)] = {0.f, p.chin_height * h, 0.f};
   const float half_shoulders = 0.5f * p.shoulder_width * h;
-  const float clavicle_y = pos[J(Joint::neck)].y - 0.02f * h;
+  const float clavicle_y = pos[index_of(Joint::neck)].y - 0.02f * h;
   const float half_hips = 0.25f * p.hip_width * h;  // hip joint centres ~ half the pelvis width
   for (int side = 0; side < 2; ++side) {
     const float s = side == 0 ? 1.f : -1.f;  // left = +X
-    const int shoulder = side == 0 ? J(Joint::left_shoulder) : J(Joint::right_shoulder);
+    const int shoulder =
+        side == 0 ? index_of(Joint::left_shoulder) : index_of(Joint::right_shoulder);
     pos[shoulder] = {s * 0.2f * half_shoulders, clavicle_y, 0.f};
     pos[shoulder + 1] = {s * half_shoulders, p.shoulder_height * h, 0.f};
     pos[shoulder + 2] = pos[shoulder + 1] + glm::vec3(s * p.upper_arm_length * h, 0.f, 0.f);
     pos[shoulder + 3] = pos[shoulder + 2] + glm::vec3(s * p.forearm_length * h, 0.f, 0.f);
-    const int upper_leg = side == 0 ? J(Joint::left_upper_leg) : J(Joint::right_upper_leg);
+    const int upper_leg =
+        side == 0 ? index_of(Joint::left_upper_leg) : index_of(Joint::right_upper_leg);
     pos[upper_leg] = {s * half_hips, p.hip_height * h, 0.f};
     const float slack = p.leg_slack * h;
     const float ankle_y = p.ankle_height * h - slack;

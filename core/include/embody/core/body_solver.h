@@ -145,7 +145,7 @@ class BodySolver {
   std::span<const glm::vec3, kJointCount> rest_offsets_ls() const { return rest_offsets_ls_; }
   // Where the HMD sits: the eyes relative to the head joint in the head's frame (+Y up, +Z
   // forward), metres; valid after calibrate(). Clients put the headset here on the avatar.
-  const glm::vec3& eye_offset_head_ls() const { return eye_offset_ms_; }
+  const glm::vec3& eye_offset_head_ls() const { return eye_offset_head_ls_; }
   FootState foot_state(Foot foot) const { return feet_[int(foot)].state; }
 
  private:
@@ -220,10 +220,10 @@ class BodySolver {
   float ground_y_m_ = 0.f;
   float standing_eye_height_m_ = 0.f;  // above the ground
   float upper_arm_m_ = 0.f, forearm_m_ = 0.f, thigh_m_ = 0.f, shank_m_ = 0.f;
-  glm::vec3 eye_offset_ms_{0.f};  // eyes relative to the head joint, head frame
-  float head_length_m_ = 0.f;     // head joint to vertex
-  float hand_m_ = 0.f;            // wrist to 3rd metacarpale
-  float foot_m_ = 0.f;            // heel to toe tip
+  glm::vec3 eye_offset_head_ls_{0.f};  // eyes relative to the head joint, head frame
+  float head_length_m_ = 0.f;          // head joint to vertex
+  float hand_m_ = 0.f;                 // wrist to 3rd metacarpale
+  float foot_m_ = 0.f;                 // heel to toe tip
 
   // Tracking state.
   Pose last_hmd_{};
