@@ -99,8 +99,8 @@ glm::vec3 safe_normalize(const glm::vec3& v, const glm::vec3& fallback) {
 
 // Grip frame (-Z along the fingers, +Y up) -> hand frame of the VRM T-pose (left hand's fingers
 // along +X, right hand's along -X, palms down). Columns are the images of the hand's X, Y, Z axes.
-glm::quat hand_from_grip(Foot side) {
-  if (side == Foot::left) {
+glm::quat hand_from_grip(Side side) {
+  if (side == Side::left) {
     return glm::quat_cast(
         glm::mat3(glm::vec3(0.f, 0.f, -1.f), glm::vec3(-1.f, 0.f, 0.f), glm::vec3(0.f, 1.f, 0.f)));
   }
@@ -736,7 +736,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   // Arms: shoulders fixed to the upper chest, two-bone IK to the wrist with an elbow pole.
   const glm::vec3& upper_chest_ws = w[index_of(Joint::upper_chest)].position;
   for (int side = 0; side < 2; ++side) {
-    const Foot which = static_cast<Foot>(side);
+    const Side which = static_cast<Side>(side);
     const float s = side == 0 ? 1.f : -1.f;
     const int shoulder =
         side == 0 ? index_of(Joint::left_shoulder) : index_of(Joint::right_shoulder);

@@ -34,6 +34,10 @@ inline proto::Quat to_proto(const glm::quat& q) {
   return {q.x, q.y, q.z, q.w};
 }
 
+// The solver's and the wire's sexes share their values, so a cast in a log or a recording reads
+// the same either way.
+static_assert(static_cast<int>(core::Sex::female) == static_cast<int>(proto::Sex::kFemale) &&
+              static_cast<int>(core::Sex::male) == static_cast<int>(proto::Sex::kMale));
 inline core::Sex to_core(proto::Sex s) {
   return s == proto::Sex::kMale ? core::Sex::male : core::Sex::female;
 }

@@ -8,7 +8,10 @@
 
 namespace embody::core {
 
-enum class Foot : std::uint8_t { left = 0, right = 1 };
+// A side of the body, the avatar's own left or right: of the feet, and of the arms and hands.
+enum class Side : std::uint8_t { left = 0, right = 1 };
+// The feet's side, as the paper's Algorithms 1-2 name the dynamic and static foot.
+using Foot = Side;
 
 // Signed angle in (-π, π] from `from` to `to`, both projected on the ground plane, counted
 // counter-clockwise seen from above (positive = `to` is to the left of `from`). Returns 0 when

@@ -8,7 +8,8 @@
 
 namespace embody::core {
 
-enum class Sex : std::uint8_t { male = 0, female = 1 };
+// The same values as the wire's (proto::Sex), so a conversion never swaps them.
+enum class Sex : std::uint8_t { female = 0, male = 1 };
 
 // What the user tells us (the paper's §3.1 menu: sex and weight) plus a stature.
 // The defaults are de Leva's reference subjects (the paper's §2.1.1): male 73.0 kg, 1.741 m;
