@@ -1,4 +1,4 @@
-# embody-loadgen: the load-test harness (issue 8, docs/performance.md). One process, Asio, a few
+# embody-loadgen: the load-test harness (docs/performance.md). One process, Asio, a few
 # io threads, thousands of embody_client::Connection instances.
 add_library(embody_loadgen_lib STATIC src/stats.cpp src/options.cpp)
 target_include_directories(embody_loadgen_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -11,7 +11,7 @@ subject's clips once per mode. For `match` the database is built from every othe
 figures on those subjects are not held out in the same sense). Prints, per held-out subject and
 over all clips (the mean over clips), the mean lower-body MPJPE, upper-body MPJPE (cm) and the
 foot slide of the solved feet beside the captured feet's (cm/s, each body's feet while that body
-has them on the floor); then, over all clips per mode, the gait figures of the issue's bars (foot
+has them on the floor); then, over all clips per mode, the gait figures of the project's targets (foot
 slide, skating at captured contact, cadence error, stance width, jitter, each beside the
 captured); and writes every clip's metrics to --json.
 
