@@ -20,6 +20,7 @@
 namespace embody::core {
 namespace {
 
+using test::fnv1a;
 using test::standing_input;
 constexpr float kDt = 1.f / 60.f;
 
@@ -1185,16 +1186,6 @@ TEST(Trunk, ATeleportedHeadDoesNotFlingThePelvisPastIt) {
 
 // --- Determinism ---------------------------------------------------------------------------
 
-std::uint64_t fnv1a(std::uint64_t hash, float value) {
-  std::uint32_t bits;
-  std::memcpy(&bits, &value, sizeof bits);
-  for (int i = 0; i < 4; ++i) {
-    hash ^= (bits >> (8 * i)) & 0xffu;
-    hash *= 0x100000001b3ull;
-  }
-  return hash;
-}
-
 std::uint64_t hash_output(std::uint64_t h, const SolveOutput& out) {
   const auto v3 = [&](const glm::vec3& v) { h = fnv1a(fnv1a(fnv1a(h, v.x), v.y), v.z); };
   const auto q4 = [&](const glm::quat& q) {
@@ -1219,26 +1210,12 @@ std::uint64_t hash_output(std::uint64_t h, const SolveOutput& out) {
   return h;
 }
 
-// A scripted session: walk in a circle, turn, crouch, lose and regain tracking.
-TrackingInput scripted(int tick) {
-  const float t = float(tick) / 60.f;
-  const float angle = 0.25f * t;
-  TrackingInput in = standing_input(1.5f * std::sin(angle), 1.5f * std::cos(angle) - 1.5f,
-                                    -angle + 0.3f * std::sin(0.7f * t),
-                                    test::kEyeHeightM - 0.15f * (1.f + std::sin(0.2f * t)) * 0.5f);
-  in.time_s = double(t);
-  if (tick % 1000 > 950) {
-    in.valid_mask = kHmdValid | kRightValid;
-  }
-  return in;
-}
-
 std::uint64_t run_scripted(const SolverParams& params) {
   BodySolver solver = calibrated_solver(params);
   SolveOutput out;
   std::uint64_t h = 0xcbf29ce484222325ull;
   for (int tick = 0; tick < 10000; ++tick) {
-    EXPECT_EQ(solver.step(1.f / 60.f, scripted(tick), out), InputError::ok);
+    EXPECT_EQ(solver.step(1.f / 60.f, test::scripted_session(tick), out), InputError::ok);
     h = hash_output(h, out);
   }
   return h;

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include <embody/core/body_solver.h>
 
@@ -22,6 +24,32 @@ inline TrackingInput standing_input(float x = 0.f, float z = 0.f, float yaw_rad 
   in.left_controller.orientation_ws = heading;
   in.right_controller.orientation_ws = heading;
   return in;
+}
+
+// A scripted session for the determinism hashes: walk in a circle, turn, crouch, lose and regain
+// the left controller for 50 of every 1,000 ticks (60 Hz ticks).
+inline TrackingInput scripted_session(int tick) {
+  const float t = float(tick) / 60.f;
+  const float angle = 0.25f * t;
+  TrackingInput in = standing_input(1.5f * std::sin(angle), 1.5f * std::cos(angle) - 1.5f,
+                                    -angle + 0.3f * std::sin(0.7f * t),
+                                    kEyeHeightM - 0.15f * (1.f + std::sin(0.2f * t)) * 0.5f);
+  in.time_s = double(t);
+  if (tick % 1000 > 950) {
+    in.valid_mask = kHmdValid | kRightValid;
+  }
+  return in;
+}
+
+// One step of FNV-1a over a float's four bytes, for the committed determinism hashes.
+inline std::uint64_t fnv1a(std::uint64_t hash, float value) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &value, sizeof bits);
+  for (int i = 0; i < 4; ++i) {
+    hash ^= (bits >> (8 * i)) & 0xffu;
+    hash *= 0x100000001b3ull;
+  }
+  return hash;
 }
 
 inline bool finite(const glm::vec3& v) {

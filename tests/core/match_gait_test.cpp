@@ -181,31 +181,16 @@ TEST(MatchGait, AFootLeftFarBehindIsReleasedByEitherGuard) {
   }
 }
 
-std::uint64_t fnv1a(std::uint64_t hash, float value) {
-  std::uint32_t bits;
-  std::memcpy(&bits, &value, sizeof bits);
-  for (int i = 0; i < 4; ++i) {
-    hash ^= (bits >> (8 * i)) & 0xffu;
-    hash *= 0x100000001b3ull;
-  }
-  return hash;
-}
+using test::fnv1a;
 
-// 10,000 ticks of the body_solver_test's scripted session (a circle walk, turns, crouches, a
-// controller lost now and then) with the match gait on the synthetic database.
+// 10,000 ticks of test::scripted_session (a circle walk, turns, crouches, a controller lost now
+// and then) with the match gait on the synthetic database.
 std::uint64_t run_scripted_match() {
   Matched m;
   SolveOutput out;
   std::uint64_t h = 0xcbf29ce484222325ull;
   for (int tick = 0; tick < 10000; ++tick) {
-    const float t = float(tick) / 60.f;
-    const float angle = 0.25f * t;
-    TrackingInput in = standing_input(
-        1.5f * std::sin(angle), 1.5f * std::cos(angle) - 1.5f, -angle + 0.3f * std::sin(0.7f * t),
-        test::kEyeHeightM - 0.15f * (1.f + std::sin(0.2f * t)) * 0.5f);
-    if (tick % 1000 > 950) {
-      in.valid_mask = kHmdValid | kRightValid;
-    }
+    const TrackingInput in = test::scripted_session(tick);
     EXPECT_EQ(m.solver.step(1.f / 60.f, in, out), InputError::ok);
     for (const JointTransform& j : out.world) {
       h = fnv1a(fnv1a(fnv1a(h, j.position.x), j.position.y), j.position.z);

@@ -34,10 +34,9 @@ void operator delete(void* p, std::size_t) noexcept {
 namespace embody::core {
 namespace {
 
-TEST(NoAllocation, StepNeverAllocatesAcrossWalkingTurningAndTrackingLoss) {
-  BodySolver solver;
-  ASSERT_EQ(solver.calibrate(BodyProfile{}, SolverParams::embody(), test::standing_input()),
-            CalibrationError::ok);
+// 2,000 ticks of walking, turning and losing the controllers; returns the step events seen and
+// adds a failure when any tick allocates.
+int walk_counting_allocations(BodySolver& solver) {
   SolveOutput out;
   const long before = g_allocations.load();
   int events = 0;
@@ -45,10 +44,18 @@ TEST(NoAllocation, StepNeverAllocatesAcrossWalkingTurningAndTrackingLoss) {
     const float t = float(tick) / 60.f;
     TrackingInput in = test::standing_input(0.5f * std::sin(0.5f * t), -0.5f * t, 0.3f * t);
     in.valid_mask = tick % 500 > 480 ? kHmdValid : kAllValid;
-    ASSERT_EQ(solver.step(1.f / 60.f, in, out), InputError::ok);
+    EXPECT_EQ(solver.step(1.f / 60.f, in, out), InputError::ok);
     events += out.event_count;
   }
   EXPECT_EQ(g_allocations.load(), before);
+  return events;
+}
+
+TEST(NoAllocation, StepNeverAllocatesAcrossWalkingTurningAndTrackingLoss) {
+  BodySolver solver;
+  ASSERT_EQ(solver.calibrate(BodyProfile{}, SolverParams::embody(), test::standing_input()),
+            CalibrationError::ok);
+  const int events = walk_counting_allocations(solver);
   EXPECT_GT(events, 10);
 }
 
@@ -59,17 +66,7 @@ TEST(NoAllocation, TheMatchGaitNeverAllocatesEither) {
   solver.set_motion_database(&db);
   ASSERT_EQ(solver.calibrate(BodyProfile{}, SolverParams::match(), test::standing_input()),
             CalibrationError::ok);
-  SolveOutput out;
-  const long before = g_allocations.load();
-  int events = 0;
-  for (int tick = 0; tick < 2000; ++tick) {
-    const float t = float(tick) / 60.f;
-    TrackingInput in = test::standing_input(0.5f * std::sin(0.5f * t), -0.5f * t, 0.3f * t);
-    in.valid_mask = tick % 500 > 480 ? kHmdValid : kAllValid;
-    ASSERT_EQ(solver.step(1.f / 60.f, in, out), InputError::ok);
-    events += out.event_count;
-  }
-  EXPECT_EQ(g_allocations.load(), before);
+  const int events = walk_counting_allocations(solver);
   EXPECT_GT(solver.match_gait().searches(), 100u);
   EXPECT_GT(events, 10);
 }
