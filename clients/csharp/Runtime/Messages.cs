@@ -1,0 +1,221 @@
+using System.Collections.Generic;
+
+namespace Embody.Client
+{
+    // The messages of the Embody protocol, version 1 (docs/protocol.md), as plain classes. Positions
+    // and rotations are in the wire's space (right-handed, +Y up, −Z forward, metres; quaternions
+    // x y z w) until UnityConventions converts them. Codecs: BinaryCodec and TextCodec.
+
+    // ---- Client → server -------------------------------------------------------------------
+
+    public abstract class ClientMessage
+    {
+        // The JSON "type" of this message.
+        public abstract string Type { get; }
+    }
+
+    public struct DevicePose
+    {
+        public Vec3 PositionWs;
+        // Unit; identity looks down −Z (OpenXR, WebXR).
+        public Quat OrientationWs;
+
+        public DevicePose(Vec3 positionWs, Quat orientationWs)
+        {
+            PositionWs = positionWs;
+            OrientationWs = orientationWs;
+        }
+    }
+
+    // One sample of the three tracked devices: binary (type 1) or JSON ("type":"pose").
+    public sealed class PoseMessage : ClientMessage
+    {
+        public override string Type => "pose";
+        // The client's counter, +1 per pose; the server echoes it as LastSeq in frames.
+        public uint Seq;
+        // The client's clock, seconds, finite and ≥ 0 (for latency measurement only).
+        public double ClientTimeS;
+        // Bit i set: device i (Device) is tracked. Bits 3–7 are zero.
+        public byte ValidMask;
+        // Indexed by Device. A device whose bit is clear decodes as zero position and identity.
+        public readonly DevicePose[] Devices = NewDevices();
+
+        public bool IsValid(Device d) => ((ValidMask >> (int)d) & 1) != 0;
+
+        public void Set(Device d, DevicePose pose)
+        {
+            Devices[(int)d] = pose;
+            ValidMask |= (byte)(1 << (int)d);
+        }
+
+        internal static DevicePose[] NewDevices()
+        {
+            var devices = new DevicePose[Wire.DeviceCount];
+            for (int i = 0; i < devices.Length; ++i)
+                devices[i].OrientationWs = Quat.Identity;
+            return devices;
+        }
+    }
+
+    public sealed class BodyProfile
+    {
+        public Sex Sex = Sex.Female;
+        // [Wire.MinMassKg, Wire.MaxMassKg].
+        public float MassKg = 70f;
+        // [Wire.MinHeightM, Wire.MaxHeightM]; null: the server measures it from the HMD.
+        public float? HeightM;
+    }
+
+    // The first message on a connection.
+    public sealed class JoinMessage : ClientMessage
+    {
+        public override string Type => "join";
+        // Must be Wire.ProtocolVersion (the decoder refuses others with BadVersion).
+        public uint Version = Wire.ProtocolVersion;
+        // Identifier: 1–64 of [A-Za-z0-9_-].
+        public string Room = "";
+        // Display name: 1–64 UTF-8 bytes.
+        public string Name = "";
+        // Join token (JoinToken), when it is not in the URL's ?token=.
+        public string Token;
+        public BodyProfile Profile = new BodyProfile();
+    }
+
+    // Re-measure: every field given replaces the profile's; without HeightM the server takes the
+    // height from the current HMD pose.
+    public sealed class CalibrateMessage : ClientMessage
+    {
+        public override string Type => "calibrate";
+        public Sex? Sex;
+        public float? MassKg;
+        public float? HeightM;
+    }
+
+    public sealed class LeaveMessage : ClientMessage
+    {
+        public override string Type => "leave";
+    }
+
+    public sealed class PingMessage : ClientMessage
+    {
+        public override string Type => "ping";
+        public double ClientTimeS;
+    }
+
+    // ---- Server → client -------------------------------------------------------------------
+
+    public abstract class ServerMessage
+    {
+        public abstract string Type { get; }
+    }
+
+    public sealed class AvatarInfo
+    {
+        // Server-assigned, 1–65535, unique in the room.
+        public ushort Id;
+        public string Name = "";
+        public BodyProfile Profile = new BodyProfile();
+        // Rest offset of each joint in its parent's space, metres, scaled to this user (wire
+        // space, rest pose a T-pose facing +Z). Joint 0's is from the model origin on the floor.
+        public readonly Vec3[] RestOffsetsLs = new Vec3[Wire.JointCount];
+        // The point between the eyes relative to the head joint, in the head joint's frame
+        // (+Y up, +Z forward), metres; null until the server has calibrated the avatar.
+        public Vec3? Eyes;
+    }
+
+    public sealed class WelcomeMessage : ServerMessage
+    {
+        public override string Type => "welcome";
+        // Yours.
+        public ushort AvatarId;
+        public string Room = "";
+        // [Wire.MinTickRateHz, Wire.MaxTickRateHz].
+        public uint TickRateHz = 60;
+        // The server clock, seconds (frames' ServerTimeS use the same clock).
+        public double ServerTimeS;
+        // Everyone in the room, you included; at most Wire.MaxAvatarsPerFrame.
+        public readonly List<AvatarInfo> Avatars = new List<AvatarInfo>();
+    }
+
+    public sealed class AvatarJoinedMessage : ServerMessage
+    {
+        public override string Type => "avatar_joined";
+        public AvatarInfo Avatar = new AvatarInfo();
+    }
+
+    // Sent after a calibrate changed someone's profile or skeleton (and once the server has
+    // calibrated a new avatar, with its Eyes).
+    public sealed class AvatarUpdatedMessage : ServerMessage
+    {
+        public override string Type => "avatar_updated";
+        public AvatarInfo Avatar = new AvatarInfo();
+    }
+
+    public sealed class AvatarLeftMessage : ServerMessage
+    {
+        public override string Type => "avatar_left";
+        public ushort Id;
+    }
+
+    public sealed class ErrorMessage : ServerMessage
+    {
+        public override string Type => "error";
+        public ErrorCode Code = ErrorCode.BadMessage;
+        // For humans (at most Wire.MaxErrorMessageBytes); do not parse.
+        public string Message = "";
+    }
+
+    public sealed class PongMessage : ServerMessage
+    {
+        public override string Type => "pong";
+        // Echoed from the ping.
+        public double ClientTimeS;
+        public double ServerTimeS;
+    }
+
+    // ---- The binary frame (server → client, type 2) ----------------------------------------
+
+    // One avatar's solved body.
+    public sealed class AvatarState
+    {
+        public ushort AvatarId;
+        // The seq of the latest pose applied to this avatar (0 before the first).
+        public uint LastSeq;
+        // Hips position, world space, quantised to 1 mm.
+        public Vec3 RootPositionWs;
+        // LOCAL rotations: joint i relative to its parent (Wire.JointParents); joint 0 relative to
+        // world space, including the 180° yaw of docs/conventions.md.
+        public readonly Quat[] RotationsLs = NewRotations();
+        // [left, right].
+        public readonly FootState[] Feet = new FootState[2];
+        // Step progress t in [0, 1] of [left, right], quantised to 1/255; null when absent.
+        public float[] StepProgress;
+        // Centre of mass and of pressure, world space, 1 mm; present together or not at all.
+        public Vec3? ComWs;
+        public Vec3? CopWs;
+
+        internal static Quat[] NewRotations()
+        {
+            var r = new Quat[Wire.JointCount];
+            for (int i = 0; i < r.Length; ++i)
+                r[i] = Quat.Identity;
+            return r;
+        }
+    }
+
+    public sealed class Frame
+    {
+        public uint Tick;
+        // The server clock, seconds (the clock of WelcomeMessage.ServerTimeS).
+        public double ServerTimeS;
+        public readonly List<AvatarState> Avatars = new List<AvatarState>();
+
+        public AvatarState Find(ushort avatarId)
+        {
+            foreach (var a in Avatars)
+                if (a.AvatarId == avatarId)
+                    return a;
+            return null;
+        }
+    }
+}
