@@ -1210,8 +1210,10 @@ std::uint64_t hash_output(std::uint64_t h, const SolveOutput& out) {
   return h;
 }
 
-std::uint64_t run_scripted(const SolverParams& params) {
-  BodySolver solver = calibrated_solver(params);
+std::uint64_t run_scripted(const SolverParams& params,
+                           const BodyProfile& profile = BodyProfile::average_male()) {
+  BodySolver solver;
+  EXPECT_EQ(solver.calibrate(profile, params, standing_input()), CalibrationError::ok);
   SolveOutput out;
   std::uint64_t h = 0xcbf29ce484222325ull;
   for (int tick = 0; tick < 10000; ++tick) {
@@ -1221,7 +1223,9 @@ std::uint64_t run_scripted(const SolverParams& params) {
   return h;
 }
 
-// The committed hashes of 10,000 scripted ticks, one per shipped preset (the server runs embody).
+// The committed hashes of 10,000 scripted ticks, one per preset the server can run (embody, and
+// embody with a fixed avatar when calibration falls back to it) and the paper's seed; the match
+// preset's is in match_gait_test.cpp.
 // They change whenever the solver's arithmetic changes; update them deliberately, and say why in
 // the commit. A hash computed twice in one process could not catch a change; these can.
 TEST(Determinism, SeedMatchesItsCommittedHash) {
@@ -1233,6 +1237,19 @@ TEST(Determinism, SeedMatchesItsCommittedHash) {
 TEST(Determinism, EmbodyMatchesItsCommittedHash) {
   constexpr std::uint64_t kExpected = 0x7fc85b3941c944edull;
   const std::uint64_t got = run_scripted(SolverParams::embody());
+  EXPECT_EQ(got, kExpected) << std::hex << "got 0x" << got;
+}
+
+// The server's fallback when the eye height implies no possible stature: embody() with the
+// avatar kept at the profile's height and the ground moved (hub_tick.cpp). A 1.90 m profile, so
+// the ground really moves (by 1.63 - 0.936 x 1.90 = -0.15 m).
+TEST(Determinism, EmbodyWithAFixedAvatarMatchesItsCommittedHash) {
+  SolverParams params = SolverParams::embody();
+  params.calibration_mode = CalibrationMode::fixed_avatar_ground_offset;
+  BodyProfile tall = BodyProfile::average_male();
+  tall.height_m = 1.9f;
+  constexpr std::uint64_t kExpected = 0xec9ec225a5fb966cull;
+  const std::uint64_t got = run_scripted(params, tall);
   EXPECT_EQ(got, kExpected) << std::hex << "got 0x" << got;
 }
 
