@@ -468,40 +468,13 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     hmd_speed_mps_ = raw_speed;
   }
 
-  if (params_.gait_bob_min_m > 0.f || params_.gait_phase_lock) {
+  if (params_.gait_bob_min_m > 0.f) {
     // [embody] Head bob: a minimum of the HMD height after a real fall is a gait event.
     const float y = hmd.position_ws.y;
     const float vy = first_step_ ? 0.f : (y - bob_prev_y_) / dt_s;
     bob_prev_y_ = y;
     const float previous = bob_velocity_;
     bob_velocity_ += (vy - bob_velocity_) * (dt_s / (0.05f + dt_s));
-    if (params_.gait_phase_lock) {
-      // [embody] Phase lock: a peak-and-trough detector with hysteresis on the HMD height. A
-      // peak counts once the height has fallen gait_bob_hysteresis_m below it, so wiggles
-      // smaller than that are ignored and the peak's own time is known exactly (its age).
-      lock_since_max_s_ += dt_s;
-      // The walking line: the HMD's path low-passed; the head sways off it towards the foot
-      // that is planted.
-      const glm::vec3 horizontal = flat(hmd.position_ws);
-      lock_sway_centre_ws_ =
-          first_step_ ? horizontal
-                      : lock_sway_centre_ws_ + (horizontal - lock_sway_centre_ws_) *
-                                                   (dt_s / (params_.gait_sway_tau_s + dt_s));
-      lock_max_interval_s_ = 0.f;
-      const ExtremeDetector::Confirmed peak =
-          lock_bob_.update(y, dt_s, params_.gait_bob_hysteresis_m);
-      // A second bump within a step (a nod at heel strike) is not a peak of its own.
-      if (peak.found && peak.maximum &&
-          glm::length(hmd_velocity_ws_) >= params_.gait_lock_min_speed_mps &&
-          lock_since_max_s_ - peak.age_s > 0.7f * lock_period_s_) {
-        lock_max_interval_s_ = lock_since_max_s_ - peak.age_s;
-        lock_since_max_s_ = peak.age_s;
-        // At the peak one leg is upright under the body: the head leans out over it.
-        // Left of the direction of travel (the low-pass lags along it, not across it).
-        const glm::vec3 left_ws{hmd_velocity_ws_.z, 0.f, -hmd_velocity_ws_.x};
-        lock_sway_left_ = glm::dot(horizontal - lock_sway_centre_ws_, left_ws) > 0.f;
-      }
-    }
     bob_since_min_s_ += dt_s;
     bob_peak_y_ = std::max(bob_peak_y_, y);
     if (bob_pending_s_ >= 0.f) {
@@ -584,18 +557,6 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
       rest_offsets_ls_[index_of(Joint::spine)].y + rest_offsets_ls_[index_of(Joint::chest)].y +
       rest_offsets_ls_[index_of(Joint::upper_chest)].y + rest_offsets_ls_[index_of(Joint::neck)].y;
   glm::vec3 lean{0.f};
-  if (p.hip_hinge_max_m > 0.f) {
-    // [embody] Hip hinge: the hips stay over the feet while the head leans out to the limit.
-    lean = flat(cop_ws - neck_ws);
-    const float l = glm::length(lean);
-    if (l > p.hip_hinge_max_m) {
-      lean *= p.hip_hinge_max_m / l;
-    }
-    if (p.hinge_fade_speed_mps > 0.f) {
-      // [embody] walking: the pelvis rides under the head, not back over the lagging feet.
-      lean *= 1.f - smoothstep01(glm::length(hmd_velocity_ws_) / p.hinge_fade_speed_mps);
-    }
-  }
   const glm::vec3 body_forward = body_rot * glm::vec3(0.f, 0.f, 1.f);
   // The pelvis sits at most this share of the trunk's length behind or beside the neck: the trunk
   // stays at least 45° from horizontal (a deep crouch may raise it, below).
@@ -644,23 +605,12 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
                    : hunch_m_ + (hunch_target - hunch_m_) * (dt_s / (p.hunch_filter_tau_s + dt_s));
     lean -= body_forward * hunch_m_;
   }
-  if (p.crouch_hips_back_factor > 0.f) {
-    // [embody] Crouch: the hips move back as the head drops below standing height.
-    const float drop = std::max(0.f, standing_eye_height_m_ - (hmd.position_ws.y - ground_y_m_));
-    lean -= (body_rot * glm::vec3(0.f, 0.f, 1.f)) * (drop * p.crouch_hips_back_factor);
-  }
   const float lean_m = glm::length(lean);
   if (lean_m > lean_cap_share * trunk_m) {
     lean *= lean_cap_share * trunk_m / lean_m;
   }
-  glm::vec3 hips_target =
-      neck_ws + lean -
-      kUp *
-          (std::sqrt(std::max(trunk_m * trunk_m - glm::dot(lean, lean), 0.f)) + p.knee_bend_drop_m);
-  if (p.leg_reach_drop_max_m > 0.f) {
-    // [embody] Drop the pelvis (up to the limit) so that both legs reach their feet.
-    hips_target.y -= std::min(leg_reach_drop_m(hips_target, body_rot), p.leg_reach_drop_max_m);
-  }
+  const glm::vec3 hips_target =
+      neck_ws + lean - kUp * std::sqrt(std::max(trunk_m * trunk_m - glm::dot(lean, lean), 0.f));
   if (matching) {
     // [match] The pelvis where the matched frame has it: its hip joints' midpoint on the target.
     const glm::vec3 mid_hips_ls = 0.5f * (rest_offsets_ls_[index_of(Joint::left_upper_leg)] +
@@ -802,22 +752,6 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     const glm::quat foot_rot = heading_rotation(foot.heading_ws);
     const glm::vec3 hip_ws = hip_joint_ws(side, hips_ws_, body_rot);
     glm::vec3 ankle_target = foot.position_ws + kUp * ankle_above_sole_m(side);
-    glm::vec3 toe_planted{0.f};
-    bool heel_up = false;
-    if (p.heel_off_max_m > 0.f && foot.state == FootState::planted) {
-      toe_planted = ankle_target + foot_rot * rest_offsets_ls_[upper_leg + 3];
-      // [embody] Heel-off: lift the heel about the planted toes rather than drag the foot.
-      const float reach = 0.999f * (thigh_m_ + shank_m_);
-      const glm::vec3 d = flat(hip_ws - ankle_target);
-      const float h2 = glm::dot(d, d);
-      if (h2 < reach * reach) {
-        const float lowest = hip_ws.y - std::sqrt(reach * reach - h2);
-        if (lowest > ankle_target.y) {
-          ankle_target.y += std::min(lowest - ankle_target.y, p.heel_off_max_m);
-          heel_up = true;
-        }
-      }
-    }
     glm::vec3 pole = foot_rot * glm::vec3(0.f, 0.f, 1.f) + body_rot * glm::vec3(0.f, 0.f, 1.f);
     if (matching) {
       // [match] The knee bends towards the captured knee (the fixed pole only breaks a tie).
@@ -843,25 +777,11 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     w[upper_leg] = {hip_ws, rotation_from_axes(RestFrame::leg, thigh_dir, bend)};
     w[upper_leg + 1] = {ik.mid_ws, rotation_from_axes(RestFrame::leg, shank_dir, bend)};
     w[upper_leg + 2] = {ik.end_ws, foot_rot};
-    if (heel_up) {
-      // The foot pitches about the toes: its rotation takes the rest ankle->toe to the new one.
-      const glm::vec3 rest_toe = foot_rot * rest_offsets_ls_[upper_leg + 3];
-      const glm::vec3 now_toe = toe_planted - ik.end_ws;
-      const glm::quat pitch =
-          glm::rotation(safe_normalize(rest_toe, -kUp), safe_normalize(now_toe, rest_toe));
-      const glm::quat pitched = glm::normalize(pitch * foot_rot);
-      w[upper_leg + 2].rotation = pitched;
-      w[upper_leg + 3] = {toe_planted, pitched};
-    } else {
-      w[upper_leg + 3] = {ik.end_ws + foot_rot * rest_offsets_ls_[upper_leg + 3], foot_rot};
-    }
+    w[upper_leg + 3] = {ik.end_ws + foot_rot * rest_offsets_ls_[upper_leg + 3], foot_rot};
   }
 
   // --- Balance (§2.1-2.3, Algorithms 1-3). -------------------------------------------------------
   compute_com(out);
-  // COM velocity (for the extrapolated-COM switch); zero on the first tick after calibration.
-  com_velocity_ws_ = first_step_ ? glm::vec3(0.f) : (out.com_ws - prev_com_ws_) / dt_s;
-  prev_com_ws_ = out.com_ws;
   first_step_ = false;
   out.cop_ws = cop_ws;
   evaluate_balance(out);
@@ -899,20 +819,6 @@ float BodySolver::ankle_above_sole_m(int side) const {
   // The toes' rest offset below the ankle is 0.7 of the ankle's height (the toes sit 0.3 up).
   const int toes = side == 0 ? index_of(Joint::left_toes) : index_of(Joint::right_toes);
   return -rest_offsets_ls_[toes].y / 0.7f;
-}
-
-float BodySolver::leg_reach_drop_m(const glm::vec3& hips_ws, const glm::quat& hips_rot) const {
-  const float reach = 0.995f * (thigh_m_ + shank_m_);
-  float drop = 0.f;
-  for (int side = 0; side < 2; ++side) {
-    const glm::vec3 hip_ws = hip_joint_ws(side, hips_ws, hips_rot);
-    const float ankle_y = feet_[side].position_ws.y + ankle_above_sole_m(side);
-    const glm::vec3 d = flat(hip_ws - feet_[side].position_ws);
-    const float horizontal2 = glm::dot(d, d);
-    const float highest = ankle_y + std::sqrt(std::max(reach * reach - horizontal2, 0.f));
-    drop = std::max(drop, hip_ws.y - highest);
-  }
-  return drop;
 }
 
 void BodySolver::compute_com(SolveOutput& out) const {
@@ -1097,7 +1003,7 @@ void BodySolver::follow_step_period(float interval_s) {
 }
 
 bool BodySolver::phase_lock_enabled() const {
-  return params_.gait_phase_lock || params_.gait_hand_swing_min_m > 0.f;
+  return params_.gait_hand_swing_min_m > 0.f;
 }
 
 bool BodySolver::lock_is_on() const {
@@ -1112,48 +1018,6 @@ BodySolver::GaitLock BodySolver::phase_locked_gait(SolveOutput& out) {
   const float swing_s = p.gait_swing_share * lock_period_s_;
   if (hand_event_interval_s_ > 0.f) {
     hand_swing_event();
-  } else if (lock_max_interval_s_ > 0.f &&
-             (p.gait_hand_swing_min_m <= 0.f ||
-              hand_since_extreme_s_ >= p.gait_lock_timeout_periods * lock_period_s_)) {
-    lock_since_event_s_ = lock_since_max_s_;
-    // A maximum: the period follows the time between maxima (half-way, against one odd step).
-    // Regular peaks are a gait; irregular ones (a head that nods at heel strike, looking round)
-    // are not trusted until they settle.
-    const bool regular =
-        std::fabs(lock_max_interval_s_ - lock_period_s_) <= p.gait_lock_tolerance * lock_period_s_;
-    lock_regular_peaks_ = regular ? std::uint8_t(std::min(lock_regular_peaks_ + 1, 255)) : 0;
-    follow_step_period(lock_max_interval_s_);
-    const float swing = p.gait_swing_share * lock_period_s_;
-    // The swinging foot is half-way: it lands half a swing after the true maximum. Which foot
-    // swings is told by the sway (the other one is planted under the head); with
-    // gait_sway_tau_s = 0 the solver's own alternation decides.
-    const float land_in = std::max(0.5f * swing - lock_since_max_s_, 0.04f);
-    int swinging = -1;
-    for (int f = 0; f < 2; ++f) {
-      if (feet_[f].state == FootState::stepping) {
-        feet_[f].speed_modifier = std::max(1.f - feet_[f].t, 0.f) / land_in;
-        swinging = f;
-      }
-    }
-    if (p.gait_sway_tau_s > 0.f) {
-      const int expected = lock_sway_left_ ? 1 : 0;  // head over the left foot: the right swings
-      lock_next_foot_ = std::uint8_t(1 - expected);
-      if (swinging < 0 && feet_[1 - expected].state == FootState::planted) {
-        // The expected foot should be in the air already: a short catch-up step.
-        FootRuntime& foot = feet_[expected];
-        start_step(static_cast<Foot>(expected), gait_landing_target(expected, land_in), out);
-        if (foot.state == FootState::stepping) {
-          foot.speed_modifier = 1.f / land_in;
-          foot.target_heading_ws = body_heading_ws_;
-          last_stepped_ = std::uint8_t(expected);
-        }
-      }
-    } else {
-      lock_next_foot_ = std::uint8_t(swinging >= 0 ? 1 - swinging : 1 - last_stepped_);
-    }
-    // The other foot's swing is centred on the next maximum.
-    lock_next_lift_s_ = lock_period_s_ - 0.5f * swing - lock_since_max_s_;
-    lock_scheduled_ = true;
   }
   if (!lock_is_on()) {
     lock_scheduled_ = false;
@@ -1287,8 +1151,7 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
 void BodySolver::evaluate_balance(SolveOutput& out) {
   const SolverParams& p = params_;
   const glm::vec3 cop = out.cop_ws;
-  // [embody] extrapolated COM: look ahead along the COM's horizontal velocity.
-  const glm::vec3 com = out.com_ws + flat(com_velocity_ws_) * p.com_velocity_lookahead_s;
+  const glm::vec3& com = out.com_ws;
   const glm::vec3 q{com.x, ground_y_m_, com.z};
   out.q_ws = q;
   // Algorithm 1 line 1: θ = angle between COP->COM and the inverse of gravity.

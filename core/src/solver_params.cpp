@@ -59,8 +59,6 @@ SolverParams SolverParams::embody() {
   p.gait_lock_tolerance = 0.0917f;
   p.settle_on_first_tick = true;  // a user calibrated leaning starts with the feet under the pelvis
   p.leg_slack_ratio = 0.0055f;    // the search's; 1 cm of slack, knees a touch bent when standing
-  // heel_off_max_m and knee_bend_drop_m stay 0 and gait_phase_lock false: on the bundled clips
-  // they cost more than they saved (docs/solver.md, "Switches off in embody()").
   return p;
 }
 
@@ -121,15 +119,11 @@ constexpr SolverParamFloat kFloatFields[] = {
     EMBODY_FLOAT_FIELD(trunk_max_lag_m),
     EMBODY_FLOAT_FIELD(trunk_velocity_feedforward),
     EMBODY_FLOAT_FIELD(trunk_feedforward_vertical_share),
-    EMBODY_FLOAT_FIELD(hip_hinge_max_m),
-    EMBODY_FLOAT_FIELD(crouch_hips_back_factor),
     EMBODY_FLOAT_FIELD(max_stance_width_m),
-    EMBODY_FLOAT_FIELD(com_velocity_lookahead_s),
     EMBODY_FLOAT_FIELD(turn_in_place_rad),
     EMBODY_FLOAT_FIELD(turn_heading_tau_s),
     EMBODY_FLOAT_FIELD(step_cooldown_s),
     EMBODY_FLOAT_FIELD(max_step_length_m),
-    EMBODY_FLOAT_FIELD(hinge_fade_speed_mps),
     EMBODY_FLOAT_FIELD(crouch_pelvis_share),
     EMBODY_FLOAT_FIELD(crouch_dead_zone_m),
     EMBODY_FLOAT_FIELD(crouch_pelvis_max_drop_share),
@@ -145,7 +139,6 @@ constexpr SolverParamFloat kFloatFields[] = {
     EMBODY_FLOAT_FIELD(match_guard_swing_s),
     EMBODY_FLOAT_FIELD(hunch_from_hands_gain),
     EMBODY_FLOAT_FIELD(hunch_filter_tau_s),
-    EMBODY_FLOAT_FIELD(leg_reach_drop_max_m),
     EMBODY_FLOAT_FIELD(gait_step_duration_s),
     EMBODY_FLOAT_FIELD(gait_trigger_m),
     EMBODY_FLOAT_FIELD(gait_predict_s),
@@ -156,8 +149,6 @@ constexpr SolverParamFloat kFloatFields[] = {
     EMBODY_FLOAT_FIELD(gait_bob_trigger_factor),
     EMBODY_FLOAT_FIELD(stance_width_m),
     EMBODY_FLOAT_FIELD(hips_yaw_feet_weight),
-    EMBODY_FLOAT_FIELD(heel_off_max_m),
-    EMBODY_FLOAT_FIELD(knee_bend_drop_m),
     EMBODY_FLOAT_FIELD(leg_slack_ratio),
     EMBODY_FLOAT_FIELD(leg_ik_softness_m),
     EMBODY_FLOAT_FIELD(gait_swing_share),
@@ -165,8 +156,6 @@ constexpr SolverParamFloat kFloatFields[] = {
     EMBODY_FLOAT_FIELD(gait_lock_timeout_periods),
     EMBODY_FLOAT_FIELD(gait_lock_min_speed_mps),
     EMBODY_FLOAT_FIELD(gait_lock_tolerance),
-    EMBODY_FLOAT_FIELD(gait_bob_hysteresis_m),
-    EMBODY_FLOAT_FIELD(gait_sway_tau_s),
     EMBODY_FLOAT_FIELD(gait_hand_swing_min_m),
     EMBODY_FLOAT_FIELD(gait_hand_lag_s),
     EMBODY_FLOAT_FIELD(gait_hand_hysteresis_m),
@@ -183,7 +172,7 @@ constexpr SolverParamBool kBoolFields[] = {
     EMBODY_BOOL_FIELD(reset_on_tracking_loss),   EMBODY_BOOL_FIELD(hmd_speed_horizontal),
     EMBODY_BOOL_FIELD(foot_yaw_follows_body),    EMBODY_BOOL_FIELD(gait_trailing_foot_on_bob),
     EMBODY_BOOL_FIELD(joint_centre_proportions), EMBODY_BOOL_FIELD(step_easing),
-    EMBODY_BOOL_FIELD(gait_phase_lock),          EMBODY_BOOL_FIELD(settle_on_first_tick),
+    EMBODY_BOOL_FIELD(settle_on_first_tick),
 };
 #undef EMBODY_BOOL_FIELD
 

@@ -218,11 +218,9 @@ int steps_while_leaning_forward(const SolverParams& params) {
   return steps;
 }
 
-TEST(EmbodySwitches, HipHingeLetsTheUserLeanWithoutStepping) {
-  SolverParams hinge = SolverParams::seed();
-  hinge.hip_hinge_max_m = 0.15f;
-  EXPECT_GT(steps_while_leaning_forward(SolverParams::seed()), 0);  // the paper cannot lean
-  EXPECT_EQ(steps_while_leaning_forward(hinge), 0);
+// §3.4.1: the paper's avatar answers a lean with a step, never with its trunk.
+TEST(Balance, LeaningForwardStepsBecauseTheTrunkCannotLean) {
+  EXPECT_GT(steps_while_leaning_forward(SolverParams::seed()), 0);
 }
 
 // Largest angle between a foot's heading and the hips' heading after turning 90° left in place.
@@ -364,91 +362,6 @@ TEST(EmbodyGait, AHeadBobMinimumStepsTheTrailingFootSoALongLeadDoesNotLimp) {
   }
   EXPECT_GE(repeats[0], 1);  // the limp the switch is there for
   EXPECT_EQ(repeats[1], 0);
-}
-
-// Walks 5 s along -Z at 1.1 m/s with a 1 cm head bob whose peaks come every `period_s` (one per
-// step, as a walking head's); returns the step_started events with their tick.
-std::vector<std::pair<int, StepEvent>> walk_with_peaks(BodySolver& solver, SolveOutput& out,
-                                                       float period_s) {
-  std::vector<std::pair<int, StepEvent>> events;
-  for (int tick = 0; tick < 300; ++tick) {
-    const float t = kDt * float(tick);
-    const float z = -(t < 0.5f ? 1.1f * t * t : 1.1f * (t - 0.25f));
-    const float bob = 0.01f * std::cos(2.f * 3.14159265f * t / period_s);  // peaks at k * period
-    EXPECT_EQ(solver.step(kDt, standing_input(0.f, z, 0.f, test::kEyeHeightM - 0.01f + bob), out),
-              InputError::ok);
-    for (const StepEvent& event : events_of(out)) {
-      if (event.kind == StepEventKind::step_started) {
-        events.emplace_back(tick, event);
-      }
-    }
-  }
-  return events;
-}
-
-// The embody preset with the head-bob phase lock on and the lock's own values as docs/solver.md,
-// "Head-bob phase lock", describes them (the header's defaults, which the hand-swing preset
-// re-tunes).
-SolverParams head_bob_lock_params() {
-  SolverParams params = SolverParams::embody();
-  const SolverParams defaults;
-  params.gait_phase_lock = true;
-  params.gait_hand_swing_min_m = 0.f;
-  params.gait_lock_tolerance = defaults.gait_lock_tolerance;
-  params.gait_lock_timeout_periods = defaults.gait_lock_timeout_periods;
-  params.gait_lock_min_speed_mps = defaults.gait_lock_min_speed_mps;
-  params.gait_stance_lead_share = defaults.gait_stance_lead_share;
-  // The backstop between peaks (the distance trigger, widened by this factor)  of the phase
-  // lock's own tuning, and no step from the reach rule.
-  params.gait_bob_trigger_factor = 3.349f;
-  params.gait_unreachable_step_m = 0.f;
-  return params;
-}
-
-TEST(EmbodyGait, PhaseLockCentresEachSwingOnAHeadBobPeak) {
-  SolverParams params = head_bob_lock_params();
-  params.gait_sway_tau_s = 0.f;  // no sway in this script: alternation picks the foot
-  params.gait_swing_share = 0.8f;
-  const float period_s = 0.6f;
-  BodySolver solver = calibrated_solver(params);
-  SolveOutput out;
-  const auto steps = walk_with_peaks(solver, out, period_s);
-  // After the lock has formed (2 s), one lift-off per period, feet alternating, each half a
-  // swing before a peak (k * period), so that the swing is centred on it.
-  const int period_ticks = int(std::lround(period_s / kDt));
-  const int half_swing_ticks = int(std::lround(0.5f * 0.8f * period_s / kDt));
-  int checked = 0;
-  for (std::size_t i = 1; i < steps.size(); ++i) {
-    if (steps[i - 1].first < 120) {
-      continue;
-    }
-    EXPECT_NE(steps[i].second.foot, steps[i - 1].second.foot) << "step at tick " << steps[i].first;
-    EXPECT_NEAR(steps[i].first - steps[i - 1].first, period_ticks, 2)
-        << "step at tick " << steps[i].first;
-    const int to_next_peak = (period_ticks - steps[i].first % period_ticks) % period_ticks;
-    EXPECT_NEAR(to_next_peak, half_swing_ticks, 2) << "step at tick " << steps[i].first;
-    ++checked;
-  }
-  EXPECT_GE(checked, 4);
-  EXPECT_TRUE(test::all_finite(out));
-}
-
-TEST(EmbodyGait, WithoutAPeakThePhaseLockLetsGoAndStandingTakesNoStep) {
-  const SolverParams params = head_bob_lock_params();
-  BodySolver solver = calibrated_solver(params);
-  SolveOutput out;
-  (void)walk_with_peaks(solver, out, 0.6f);
-  // Stop where the walk ended (the head still) and settle: at most two steps to close the stance,
-  // then none.
-  int late_steps = 0;
-  for (int tick = 0; tick < 240; ++tick) {
-    ASSERT_EQ(solver.step(kDt, standing_input(0.f, -(1.1f * (5.f - 0.25f)), 0.f), out),
-              InputError::ok);
-    late_steps += tick >= 90 ? count_events(out, StepEventKind::step_started) : 0;
-  }
-  EXPECT_EQ(late_steps, 0);
-  EXPECT_EQ(out.feet[0].state, FootState::planted);
-  EXPECT_EQ(out.feet[1].state, FootState::planted);
 }
 
 // Walks 5 s along -Z at 1.1 m/s, the hands swinging 15 cm forward and back in counter-phase with
@@ -608,37 +521,6 @@ TEST(EmbodyPosture, CrouchLowersThePelvisAndBendsItBehindTheHead) {
   // ... and the trunk flexes for the rest: the pelvis sits behind (+Z) the head.
   EXPECT_GT(pelvis.z - head.z, 0.25f);
   EXPECT_EQ(out.event_count, 0);
-}
-
-TEST(EmbodySwitches, HeelOffLiftsTheHeelAboutThePlantedToesInsteadOfDraggingTheFoot) {
-  SolverParams params = SolverParams::embody();
-  params.heel_off_max_m = 0.05f;
-  params.leg_slack_ratio = 0.f;  // straight legs at rest: the rise goes to the heel at once
-  BodySolver solver = calibrated_solver(params);
-  SolveOutput out;
-  ASSERT_NO_FATAL_FAILURE(stand(solver, out));
-  const int toes[2] = {index_of(Joint::left_toes), index_of(Joint::right_toes)};
-  const int ankles[2] = {index_of(Joint::left_foot), index_of(Joint::right_foot)};
-  glm::vec3 toe0[2], ankle0[2];
-  for (int f = 0; f < 2; ++f) {
-    toe0[f] = out.world[toes[f]].position;
-    ankle0[f] = out.world[ankles[f]].position;
-  }
-  // On tiptoe: the eyes 4 cm up, beyond the straight legs' reach.
-  for (int tick = 0; tick < 60; ++tick) {
-    ASSERT_EQ(solver.step(kDt, standing_input(0.f, 0.f, 0.f, test::kEyeHeightM + 0.04f), out),
-              InputError::ok);
-  }
-  EXPECT_EQ(out.ik_unreachable_mask & (kIkLeftLeg | kIkRightLeg), 0);
-  for (int f = 0; f < 2; ++f) {
-    ASSERT_EQ(out.feet[f].state, FootState::planted);
-    EXPECT_LT(glm::length(out.world[toes[f]].position - toe0[f]), 1e-4f);  // toes stay put
-    const glm::vec3 lift = out.world[ankles[f]].position - ankle0[f];
-    EXPECT_GT(lift.y, 0.02f);  // the heel comes up
-    EXPECT_LE(lift.y, 0.05f + 1e-4f);
-    EXPECT_LT(std::hypot(lift.x, lift.z), 0.02f);  // and is not dragged along
-  }
-  EXPECT_TRUE(test::all_finite(out));
 }
 
 TEST(EmbodyPosture, ReachingToTheFloorBendsOverRatherThanSittingOnIt) {

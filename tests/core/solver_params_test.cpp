@@ -19,8 +19,7 @@ TEST(SolverParams, SeedIsThePaper) {
   EXPECT_EQ(p.hmd_speed_factor, 10.f);
   EXPECT_EQ(p.max_step_duration_s, 1.f);  // §2.4
   EXPECT_EQ(p.reset_duration_s, 0.5f);    // Algorithm 5
-  EXPECT_EQ(p.hip_hinge_max_m, 0.f);      // every [embody] switch off
-  EXPECT_EQ(p.max_stance_width_m, 0.f);
+  EXPECT_EQ(p.max_stance_width_m, 0.f);   // every [embody] switch off
   EXPECT_FALSE(p.foot_yaw_follows_body);
   EXPECT_EQ(validate(p), ParamsError::ok);
 }
@@ -94,7 +93,7 @@ TEST(SolverParams, FieldTablesNameEveryFieldOnceAndReachIt) {
   EXPECT_LE(listed, sizeof(SolverParams));
   // Whatever is not listed is padding: at most 3 bytes after each bool or enum.
   EXPECT_GE(listed + 3 * (solver_param_bools().size() + 2), sizeof(SolverParams));
-  EXPECT_NE(std::find(names.begin(), names.end(), "gait_phase_lock"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "settle_on_first_tick"), names.end());
   EXPECT_NE(std::find(names.begin(), names.end(), "leg_slack_ratio"), names.end());
 }
 

@@ -151,13 +151,12 @@ TEST_F(EvalCli, RunsAtAnotherTickRate) {
 }
 
 TEST_F(EvalCli, ParamsFileOverridesThePresetByFieldName) {
-  const std::string params =
-      write("p.json", R"({"gait_swing_share": 0.7, "gait_phase_lock": true})");
+  const std::string params = write("p.json", R"({"gait_swing_share": 0.7, "step_easing": false})");
   const CliRun printed = run("--params " + params + " --print-params");
   ASSERT_EQ(printed.status, 0) << printed.output;
   const nlohmann::json doc = nlohmann::json::parse(printed.output);
   EXPECT_DOUBLE_EQ(doc["gait_swing_share"].get<double>(), 0.7);
-  EXPECT_EQ(doc["gait_phase_lock"], true);
+  EXPECT_EQ(doc["step_easing"], false);
   // The rest is the embody preset: printing it and reading it back changes nothing.
   const std::string all = write("all.json", printed.output);
   const CliRun again = run("--params " + all + " --print-params");
@@ -193,7 +192,7 @@ TEST_F(EvalCli, ParamsFileErrorsNameTheField) {
   };
   fails_with(R"({"gait_swing_sahre": 0.7})", "unknown solver parameter 'gait_swing_sahre'");
   fails_with(R"({"gait_swing_share": "fast"})", "'gait_swing_share' takes a number");
-  fails_with(R"({"gait_phase_lock": 1})", "'gait_phase_lock' takes true or false");
+  fails_with(R"({"step_easing": 1})", "'step_easing' takes true or false");
   fails_with(R"({"gait_swing_share": 1.5})", "invalid: out_of_range");
   fails_with(R"([1, 2])", "must be a JSON object");
   EXPECT_EQ(run("--params").status, 2);

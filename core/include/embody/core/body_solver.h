@@ -81,7 +81,7 @@ struct SolveOutput {
 
   glm::vec3 com_ws{0.f};  // centre of mass (§2.1)
   glm::vec3 cop_ws{0.f};  // centre of pressure: the feet's midpoint on the ground (§2.2)
-  glm::vec3 q_ws{0.f};    // COM projected on the ground (§2.3; extrapolated when the switch is on)
+  glm::vec3 q_ws{0.f};    // COM projected on the ground (§2.3)
   float theta_rad = 0.f;  // angle(COP->COM, up), Algorithm 1 line 1
   float phi_rad = 0.f;    // signed angle ImF -> ImD, CCW from above, (-π, π]; + = imbalance left
   bool imbalanced = false;    // theta_rad > SolverParams::theta_trigger_rad
@@ -164,9 +164,9 @@ class BodySolver {
     float speed_modifier = 1.f;
   };
 
-  // [embody] A running peak-and-trough detector with hysteresis (the head bob's peaks, the
-  // hands' swing): an extreme is confirmed once the signal has come back `hysteresis` from it,
-  // so its own time is known (its age then). Then it looks for the opposite extreme.
+  // [embody] A running peak-and-trough detector with hysteresis (the hands' swing): an extreme is
+  // confirmed once the signal has come back `hysteresis` from it, so its own time is known (its age
+  // then). Then it looks for the opposite extreme.
   struct ExtremeDetector {
     struct Confirmed {
       bool found = false;
@@ -186,13 +186,13 @@ class BodySolver {
   void advance_feet(float dt_s, SolveOutput& out);
   void evaluate_balance(SolveOutput& out);
   void evaluate_gait(SolveOutput& out);
-  // [embody] The phase-locked gait: `handled` (a lift-off started, or a foot is still in the
-  // air), `waiting` (locked, no lift-off due: the distance trigger is only a widened backstop) or
-  // `unlocked` (the distance trigger decides as without the lock).
+  // [embody] The gait phase locked to the hand swing: `handled` (a lift-off started, or a foot is
+  // still in the air), `waiting` (locked, no lift-off due: the distance trigger is only a widened
+  // backstop) or `unlocked` (the distance trigger decides as without the lock).
   enum class GaitLock : std::uint8_t { unlocked, waiting, handled };
   GaitLock phase_locked_gait(SolveOutput& out);
   bool lock_is_on() const;
-  bool phase_lock_enabled() const;  // gait_phase_lock or the hand-swing gait phase
+  bool phase_lock_enabled() const;  // the hand-swing gait phase is on
   void follow_step_period(float interval_s);
   void track_hand_swing(float dt_s, const glm::vec3& left_wrist_ws,
                         const glm::vec3& right_wrist_ws);
@@ -202,7 +202,6 @@ class BodySolver {
   // The hip joint of a leg (0 left, 1 right) on a pelvis at `hips_ws` turned by `hips_rot`.
   glm::vec3 hip_joint_ws(int side, const glm::vec3& hips_ws, const glm::quat& hips_rot) const;
   float ankle_above_sole_m(int side) const;  // the ankle joint's height above the sole
-  float leg_reach_drop_m(const glm::vec3& hips_ws, const glm::quat& hips_rot) const;
   void start_step(Foot foot, const glm::vec3& target_ws, SolveOutput& out);
   void start_reset(Foot foot, SolveOutput& out);
   glm::vec3 neutral_foot_ws(Foot foot) const;
@@ -252,18 +251,12 @@ class BodySolver {
   float bob_since_min_s_ = 10.f;  // time since the last gait minimum
   float bob_period_s_ = 0.55f;    // last time between gait minima
   float bob_pending_s_ = -1.f;    // >= 0: a bob-timed step starts when this reaches 0
-  // [embody] phase-locked gait (gait_phase_lock).
-  ExtremeDetector lock_bob_{0.f, 0.f, false};  // peaks and troughs of the HMD height
-  float lock_since_max_s_ = 10.f;              // time since the last gait peak (the true one)
-  float lock_max_interval_s_ = 0.f;  // > 0 on the tick a maximum is detected: time since the
-                                     // one before
-  float lock_period_s_ = 0.55f;      // estimated step period, seconds
-  float lock_next_lift_s_ = 0.f;     // time until the scheduled lift-off (when lock_scheduled_)
+  // [embody] the gait phase locked to the hand swing.
+  float lock_period_s_ = 0.55f;   // estimated step period, seconds
+  float lock_next_lift_s_ = 0.f;  // time until the scheduled lift-off (when lock_scheduled_)
   bool lock_scheduled_ = false;
   std::uint8_t lock_next_foot_ = 0;      // the foot of the next scheduled lift-off
-  std::uint8_t lock_regular_peaks_ = 0;  // peaks in a row whose interval matched the period
-  glm::vec3 lock_sway_centre_ws_{0.f};   // low-passed horizontal HMD position (the walking line)
-  bool lock_sway_left_ = false;          // at the last peak the head was left of that line
+  std::uint8_t lock_regular_peaks_ = 0;  // beats in a row whose interval matched the one before
   float lock_since_event_s_ = 10.f;      // time since the gait event the lock last used
   // [embody] hand-swing gait phase (gait_hand_swing_min_m).
   float hand_centre_m_ = 0.f;              // low-passed fore-aft hand separation
@@ -278,8 +271,6 @@ class BodySolver {
   glm::vec3 hips_ws_{0.f};
   glm::vec3 hips_velocity_ws_{0.f};
   glm::vec3 prev_hips_target_ws_{0.f};  // [embody] for the trunk's velocity feed-forward
-  glm::vec3 prev_com_ws_{0.f};
-  glm::vec3 com_velocity_ws_{0.f};
 
   std::array<FootRuntime, 2> feet_{};
   float cooldown_s_ = 0.f;

@@ -99,19 +99,9 @@ struct SolverParams {
   float trunk_max_lag_m = 0.15f;
 
   // --- [embody] switches -------------------------------------------------------------------------
-  // Lean / hip hinge: the hips stay back over the feet while the head moves up to this far
-  // horizontally from the feet's midpoint, so leaning bends the trunk instead of stepping. 0 = off
-  // (paper: the trunk hangs straight below the head; all users noticed it cannot lean, §3.4.1).
-  float hip_hinge_max_m = 0.f;
-  // Crouch: when the head is lower than standing, the hips move back by this fraction of the drop
-  // (VRIK's moveBodyBackWhenCrouching). 0 = off.
-  float crouch_hips_back_factor = 0.f;
   // Max stance width: when the feet are farther apart than this, the foot far from Q steps (the
   // paper's §3.4.1 revision against "doing a split"). 0 = off.
   float max_stance_width_m = 0.f;
-  // Extrapolated COM: Q is predicted this many seconds ahead with the COM's velocity
-  // (velocity-aware balance, Hof's XCoM idea). 0 = off.
-  float com_velocity_lookahead_s = 0.f;
   // Turn in place: when the HMD's heading differs from the feet's mean heading by more than this,
   // the foot that trails steps to re-align (the paper has no turning rule). 0 = off.
   float turn_in_place_rad = 0.f;
@@ -132,9 +122,6 @@ struct SolverParams {
   // (0.865 H) and the shoulder joints at the glenohumeral centres (0.215 H apart) instead of the
   // chin, acromion height and biacromial breadth of the seed's table (docs/solver.md).
   bool joint_centre_proportions = false;
-  // The hip hinge fades out as the filtered horizontal HMD speed rises to this (m/s): while
-  // walking the pelvis rides under the head, not back over the lagging feet. 0 = no fade.
-  float hinge_fade_speed_mps = 0.f;
   // Crouch and bend: when the head drops below standing by more than crouch_dead_zone_m, the
   // pelvis follows the head down by the dead zone plus this share of the rest (the knees bend)
   // and the trunk flexes at the hips for the remainder, which moves the pelvis back behind the
@@ -159,9 +146,6 @@ struct SolverParams {
   // 0 = off.
   float hunch_from_hands_gain = 0.f;
   float hunch_filter_tau_s = 0.3f;
-  // The pelvis drops by up to this much so that the legs can still reach the planted feet
-  // (VRIK's body drop). 0 = off.
-  float leg_reach_drop_max_m = 0.f;
   // Predictive gait: when > 0 the paper's Algorithms 1-3 no longer trigger steps. A planted foot
   // steps when it is farther than gait_trigger_m from where it should be gait_predict_s from
   // now (its spot beside the pelvis, moved on with the filtered HMD velocity); it lands where
@@ -191,13 +175,6 @@ struct SolverParams {
   // Ease each step in and out (smoothstep on the Bézier parameter): no jerk at lift-off and
   // landing.
   bool step_easing = false;
-  // [embody] Heel-off: a planted foot whose ankle the straight leg cannot reach lifts its heel
-  // (up to this much, metres) about the planted toes instead of being dragged by the IK; the
-  // toes stay where they are. 0 = off.
-  float heel_off_max_m = 0.f;
-  // [embody] The pelvis sits this much below the trunk's rest length under the neck, so the
-  // standing knees keep a slight bend. 0 = off.
-  float knee_bend_drop_m = 0.f;
   // [embody] Thigh + shank are this much longer (fraction of stature) than the hip joints'
   // height above the ankle joints of a straight-legged rest pose, so the pelvis at its standing
   // height leaves the knees slightly bent and a planted foot stays within reach for longer.
@@ -208,29 +185,20 @@ struct SolverParams {
   // little knee bend instead of snapping straight, metres. 0 = off (hard IK, the paper).
   float leg_ik_softness_m = 0.f;
 
-  // --- [embody] Phase-locked gait (docs/solver.md, "Head-bob phase lock") ------------------------
-  // A walking head is highest in the middle of each swing (the other leg is upright under the
-  // body). With gait_phase_lock on (and gait_step_duration_s > 0), each maximum of the HMD height
-  // while walking re-times an oscillator of period = the time between maxima: the swinging foot
-  // is made to land gait_swing_share / 2 of a period after the maximum, and the other foot lifts
-  // so that its own swing is centred on the next maximum. A stepping foot lands ahead of where
-  // the pelvis will be by the filtered HMD velocity x gait_stance_lead_share x period (half the
-  // distance the body covers while that foot is planted). Without maxima for
-  // gait_lock_timeout_periods periods, or below gait_lock_min_speed_mps, the distance trigger
-  // of the predictive gait takes over again.
-  bool gait_phase_lock = false;
+  // --- [embody] Gait phase shared by the hand swing (below) -------------------------------------
+  // Each counted extreme of the hand swing re-times an oscillator of period = the time between
+  // extremes: the landing foot is made to land then, and the other foot lifts so that its own
+  // swing ends one period later. A stepping foot lands ahead of where the pelvis will be by the
+  // filtered HMD velocity x gait_stance_lead_share x period (half the distance the body covers
+  // while that foot is planted). Without extremes for gait_lock_timeout_periods periods, or below
+  // gait_lock_min_speed_mps, the distance trigger of the predictive gait takes over again.
   float gait_swing_share = 0.79f;        // swing duration / step period (walking: ~0.8)
   float gait_stance_lead_share = 0.62f;  // landing lead, periods of travel
   float gait_lock_timeout_periods = 1.9f;
   float gait_lock_min_speed_mps = 0.38f;
-  // The lock holds only after two peaks in a row came within this share of the period of the
-  // one before (a regular gait); 0 = no check.
+  // The lock holds only after two extremes in a row came within this share of the interval of
+  // the one before (a regular gait); 0 = no check.
   float gait_lock_tolerance = 0.f;
-  float gait_bob_hysteresis_m = 0.006f;  // a peak counts once the HMD is this much below it
-  // Which foot swings at a peak: the head sways off the walking line (the HMD path low-passed
-  // with this time constant, s) towards the planted foot. 0 = the solver's alternation decides
-  // (the default: on the ten clips the sway picked the wrong foot too often, docs/solver.md).
-  float gait_sway_tau_s = 0.f;
 
   // --- [embody] Hand-swing gait phase (docs/solver.md, "Hand-swing gait phase") ------------------
   // Walking arms swing against the legs: the left hand is furthest forward about when the right
@@ -239,8 +207,7 @@ struct SolverParams {
   // centre low-passed over gait_hand_centre_tau_s) that lies at least gait_hand_swing_min_m from
   // the extreme before it re-times the phase-locked gait, and says which foot lands: the one
   // opposite the forward hand, gait_hand_lag_s after the extreme. Its period is the time between
-  // extremes. The head-bob peaks of gait_phase_lock are then used only while the hands are quiet
-  // (no extreme for gait_lock_timeout_periods periods). Both controllers must be tracked.
+  // extremes. Both controllers must be tracked.
   // 0 = off.
   float gait_hand_swing_min_m = 0.f;
   float gait_hand_lag_s = 0.09f;
