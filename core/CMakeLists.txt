@@ -8,6 +8,7 @@ add_library(embody_core STATIC
   src/motion_database.cpp
   src/skeleton.cpp
   src/solver_params.cpp
+  src/tracking_filter.cpp
   src/tracking_input.cpp
   src/two_bone_ik.cpp)
 add_library(embody::core ALIAS embody_core)

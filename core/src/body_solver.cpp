@@ -232,20 +232,9 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
   thigh_m_ = glm::length(rest_offsets_ls_[index_of(Joint::left_lower_leg)]);
   shank_m_ = glm::length(rest_offsets_ls_[index_of(Joint::left_foot)]);
 
-  last_hmd_ = standing.hmd;
-  last_left_ = standing.left_controller;
-  last_right_ = standing.right_controller;
-  prev_hmd_position_ws_ = standing.hmd.position_ws;
-  last_valid_mask_ = standing.valid_mask;
-
-  const glm::vec3 forward = standing.hmd.orientation_ws * glm::vec3(0.f, 0.f, -1.f);
-  const glm::vec3 up = standing.hmd.orientation_ws * kUp;
-  const glm::vec3 heading = flat(forward - up * forward.y);
-  body_heading_ws_ = glm::dot(heading, heading) > 1e-8f ? heading / glm::length(heading)
-                                                        : glm::vec3(0.f, 0.f, -1.f);
-
-  hips_heading_ws_ = body_heading_ws_;
-  turn_heading_ws_ = body_heading_ws_;
+  tracking_.reset(standing, params.grip_to_wrist_m);
+  hips_heading_ws_ = body_heading_ws();
+  turn_heading_ws_ = body_heading_ws();
   stance_half_width_m_ = params.stance_width_m > 0.f
                              ? 0.5f * params.stance_width_m
                              : std::fabs(rest_offsets_ls_[index_of(Joint::left_upper_leg)].x);
@@ -258,7 +247,7 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
     FootRuntime& foot = feet_[f];
     foot.position_ws = neutral_foot_ws(static_cast<Foot>(f));
     foot.target_ws = foot.position_ws;
-    foot.heading_ws = body_heading_ws_;
+    foot.heading_ws = body_heading_ws();
   }
   if (params.gait_mode == GaitMode::match) {
     const std::array<glm::vec3, 2> ankles = {feet_[0].position_ws + kUp * ankle_above_sole_m(0),
@@ -279,7 +268,7 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
 glm::vec3 BodySolver::neutral_foot_ws(Foot foot) const {
   const float side = foot == Foot::left ? stance_half_width_m_ : -stance_half_width_m_;
   // The avatar's left (+X) in world space is the heading turned a quarter clockwise from above.
-  const glm::vec3 left_ws{body_heading_ws_.z, 0.f, -body_heading_ws_.x};
+  const glm::vec3 left_ws{body_heading_ws().z, 0.f, -body_heading_ws().x};
   glm::vec3 p = hips_ws_ + left_ws * side;
   p.y = ground_y_m_;
   return p;
@@ -376,8 +365,9 @@ void BodySolver::advance_feet(float dt_s, SolveOutput& out) {
       const float modifier =
           params_.gait_step_duration_s > 0.f
               ? foot.speed_modifier  // [embody] 1 / the step's duration, set at its start
-              : step_speed_modifier(foot.speed_modifier, hmd_speed_mps_, params_.step_length_factor,
-                                    params_.hmd_speed_factor, params_.max_step_duration_s);
+              : step_speed_modifier(foot.speed_modifier, tracking_.frame().hmd_speed_mps,
+                                    params_.step_length_factor, params_.hmd_speed_factor,
+                                    params_.max_step_duration_s);
       foot.t += dt_s * modifier;
       foot.elapsed_s += dt_s;
       // §2.4 rule 2: land no later than max_step_duration_s (the tolerance absorbs float sums).
@@ -400,14 +390,14 @@ void BodySolver::advance_feet(float dt_s, SolveOutput& out) {
       if (foot.elapsed_s >= params_.reset_duration_s - 1e-4f) {
         // Lines 3-5: control back, rotation to neutral, target = where the foot is.
         foot.position_ws = foot.target_ws;
-        foot.heading_ws = body_heading_ws_;
+        foot.heading_ws = body_heading_ws();
         foot.t = 1.f;
         foot.state = FootState::planted;
         push_event(out, which, StepEventKind::reset_ended, foot.position_ws, foot.target_ws);
       } else {
         foot.t = foot.elapsed_s / params_.reset_duration_s;
         foot.position_ws = glm::mix(foot.start_ws, foot.target_ws, smoothstep01(foot.t));
-        foot.heading_ws = mix_headings(foot.start_heading_ws, body_heading_ws_, foot.t);
+        foot.heading_ws = mix_headings(foot.start_heading_ws, body_heading_ws(), foot.t);
       }
     }
   }
@@ -426,47 +416,12 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   out.event_count = 0;
   out.ik_unreachable_mask = 0;
 
-  // --- Tracking: hold the last pose of a device that is not tracked. --------------------------
-  const std::uint8_t mask = input.valid_mask;
-  const bool lost = (last_valid_mask_ & ~mask) != 0;
-  last_valid_mask_ = mask;
-  if (mask & kHmdValid) {
-    last_hmd_ = input.hmd;
-  }
-  if (mask & kLeftValid) {
-    last_left_ = input.left_controller;
-  }
-  if (mask & kRightValid) {
-    last_right_ = input.right_controller;
-  }
-  const Pose& hmd = last_hmd_;
-  // The wrists behind the controllers' grips (held poses when a controller is not tracked), once
-  // per tick for the hunch, the hand swing and the arms.
-  const glm::vec3 wrist_ws[2] = {
-      last_left_.position_ws +
-          last_left_.orientation_ws * glm::vec3(0.f, 0.f, params_.grip_to_wrist_m),
-      last_right_.position_ws +
-          last_right_.orientation_ws * glm::vec3(0.f, 0.f, params_.grip_to_wrist_m)};
-
-  // §2.4.1: HMD speed = |current - previous| / dt, optionally horizontal and low-passed (§3.3).
-  glm::vec3 hmd_delta = hmd.position_ws - prev_hmd_position_ws_;
-  if (params_.hmd_speed_horizontal) {
-    hmd_delta.y = 0.f;
-  }
-  prev_hmd_position_ws_ = hmd.position_ws;
-  const float raw_speed = (mask & kHmdValid) ? glm::length(hmd_delta) / dt_s : 0.f;
-  {
-    // [embody] the filtered horizontal velocity (hinge fade, gait prediction).
-    const glm::vec3 raw_velocity = (mask & kHmdValid) ? flat(hmd_delta) / dt_s : glm::vec3(0.f);
-    hmd_velocity_ws_ +=
-        (raw_velocity - hmd_velocity_ws_) * (dt_s / (params_.hmd_speed_filter_tau_s + dt_s));
-  }
-  if (params_.hmd_speed_filter_tau_s > 0.f) {
-    hmd_speed_mps_ +=
-        (raw_speed - hmd_speed_mps_) * (dt_s / (params_.hmd_speed_filter_tau_s + dt_s));
-  } else {
-    hmd_speed_mps_ = raw_speed;
-  }
+  // --- Tracking filter: held poses, wrists, HMD speed and heading. -----------------------------
+  const TrackedFrame& frame = tracking_.update(params_, dt_s, input);
+  const std::uint8_t mask = frame.valid_mask;
+  const bool lost = frame.lost;
+  const Pose& hmd = frame.hmd;
+  const std::array<glm::vec3, 2>& wrist_ws = frame.wrist_ws;
 
   if (params_.gait_bob_min_m > 0.f) {
     // [embody] Head bob: a minimum of the HMD height after a real fall is a gait event.
@@ -484,7 +439,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
       }
     }
     if (previous < 0.f && bob_velocity_ >= 0.f && bob_since_min_s_ > 0.3f &&
-        bob_peak_y_ - y >= params_.gait_bob_min_m && glm::length(hmd_velocity_ws_) > 0.25f) {
+        bob_peak_y_ - y >= params_.gait_bob_min_m && glm::length(hmd_velocity_ws()) > 0.25f) {
       bob_pending_s_ = params_.gait_bob_delay_s;
       bob_period_s_ = std::min(bob_since_min_s_, 0.8f);
       bob_since_min_s_ = 0.f;
@@ -492,14 +447,6 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     }
   }
 
-  // Heading of the body: the HMD's forward on the ground; looking straight up or down, the HMD's
-  // up vector gives it (forward - up * forward.y stays horizontal-ish in every case).
-  const glm::vec3 hmd_forward = hmd.orientation_ws * glm::vec3(0.f, 0.f, -1.f);
-  const glm::vec3 hmd_up = hmd.orientation_ws * kUp;
-  const glm::vec3 heading = flat(hmd_forward - hmd_up * hmd_forward.y);
-  if (glm::dot(heading, heading) > 1e-8f) {
-    body_heading_ws_ = heading / glm::length(heading);
-  }
   if (phase_lock_enabled()) {
     lock_since_event_s_ += dt_s;
     lock_next_lift_s_ -= dt_s;
@@ -531,20 +478,20 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
 
   // --- Upper body: head on the HMD, neck below it, hips on a spring-damper (§2). ----------------
   SolverParams const& p = params_;
-  turn_heading_ws_ = p.turn_heading_tau_s > 0.f ? mix_headings(turn_heading_ws_, body_heading_ws_,
+  turn_heading_ws_ = p.turn_heading_tau_s > 0.f ? mix_headings(turn_heading_ws_, body_heading_ws(),
                                                                dt_s / (p.turn_heading_tau_s + dt_s))
-                                                : body_heading_ws_;
+                                                : body_heading_ws();
   if (matching) {
     hips_heading_ws_ = match_out_.pelvis_forward_ws;  // [match] the captured pelvis' heading
   } else if (p.hips_yaw_feet_weight > 0.f) {
     // [embody] trunk twist: the pelvis turns part-way between the feet and the head.
     const glm::vec3 feet_heading = mix_headings(feet_[0].heading_ws, feet_[1].heading_ws, 0.5f);
-    const glm::vec3 h = glm::dot(feet_heading, body_heading_ws_) > -0.5f
-                            ? mix_headings(body_heading_ws_, feet_heading, p.hips_yaw_feet_weight)
-                            : body_heading_ws_;
+    const glm::vec3 h = glm::dot(feet_heading, body_heading_ws()) > -0.5f
+                            ? mix_headings(body_heading_ws(), feet_heading, p.hips_yaw_feet_weight)
+                            : body_heading_ws();
     hips_heading_ws_ = h;
   } else {
-    hips_heading_ws_ = body_heading_ws_;
+    hips_heading_ws_ = body_heading_ws();
   }
   const glm::quat body_rot = heading_rotation(hips_heading_ws_);
   const glm::quat head_rot = hmd.orientation_ws * kYawPi;
@@ -666,12 +613,12 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     // its half-angle quaternion turned from +Y onto the trunk's axis: a twist, with no second
     // frame from axes.
     const glm::vec3& h = hips_heading_ws_;
-    const glm::vec3& b = body_heading_ws_;
+    const glm::vec3& b = body_heading_ws();
     const glm::quat yaw = yaw_rotation(h.x * b.x + h.z * b.z, h.z * b.x - h.x * b.z);
     upper_rot = glm::quat(yaw.w, trunk_axis * yaw.y) * trunk_rot;
   }
   // Twisted, the elbows' pole is set in the chest's frame: its forward and left on the ground.
-  const glm::vec3& chest_forward_ws = body_heading_ws_;
+  const glm::vec3& chest_forward_ws = body_heading_ws();
   const glm::vec3 chest_left_ws{chest_forward_ws.z, 0.f, -chest_forward_ws.x};
   {
     glm::vec3 at = hips_ws_;
@@ -691,7 +638,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     const int shoulder =
         side == 0 ? index_of(Joint::left_shoulder) : index_of(Joint::right_shoulder);
     const bool tracked = (mask & (side == 0 ? kLeftValid : kRightValid)) != 0;
-    const Pose& controller = side == 0 ? last_left_ : last_right_;
+    const Pose& controller = side == 0 ? frame.left : frame.right;
     w[shoulder] = {upper_chest_ws + upper_rot * rest_offsets_ls_[shoulder], upper_rot};
     const glm::vec3 upper_arm_ws =
         w[shoulder].position + upper_rot * rest_offsets_ls_[shoulder + 1];
@@ -787,7 +734,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   evaluate_balance(out);
 
   // --- Outputs. ----------------------------------------------------------------------------------
-  out.hmd_speed_mps = hmd_speed_mps_;
+  out.hmd_speed_mps = tracking_.frame().hmd_speed_mps;
   out.ground_y_m = ground_y_m_;
   for (int f = 0; f < 2; ++f) {
     const FootRuntime& foot = feet_[f];
@@ -863,8 +810,8 @@ glm::vec3 BodySolver::gait_landing_target(int foot, float landing_in_s) const {
   // Beside where the pelvis will be when the foot lands, plus the lead: the foot stays planted
   // while the body passes over it, so it lands ahead by half the distance covered meanwhile.
   const glm::vec3 root{hips_ws_.x, ground_y_m_, hips_ws_.z};
-  const glm::vec3 left_ws{body_heading_ws_.z, 0.f, -body_heading_ws_.x};
-  const glm::vec3 velocity = flat(hmd_velocity_ws_);
+  const glm::vec3 left_ws{body_heading_ws().z, 0.f, -body_heading_ws().x};
+  const glm::vec3 velocity = flat(hmd_velocity_ws());
   const glm::vec3 landing_root = root + velocity * landing_in_s;
   glm::vec3 target = landing_root +
                      left_ws * (foot == 0 ? stance_half_width_m_ : -stance_half_width_m_) +
@@ -884,7 +831,7 @@ void BodySolver::track_hand_swing(float dt_s, const glm::vec3& left_wrist_ws,
   // [embody] Hand-swing gait phase: the extremes of the hands' fore-aft separation, found with
   // the same hysteresis detector as the head-bob peaks.
   const SolverParams& p = params_;
-  const float separation = glm::dot(flat(left_wrist_ws - right_wrist_ws), body_heading_ws_);
+  const float separation = glm::dot(flat(left_wrist_ws - right_wrist_ws), body_heading_ws());
   hand_centre_m_ = first_step_ ? separation
                                : hand_centre_m_ + (separation - hand_centre_m_) *
                                                       (dt_s / (p.gait_hand_centre_tau_s + dt_s));
@@ -896,7 +843,7 @@ void BodySolver::track_hand_swing(float dt_s, const glm::vec3& left_wrist_ws,
   }
   const float interval = hand_since_extreme_s_ - extreme.age_s;
   if (std::fabs(extreme.value - hand_previous_m_) >= p.gait_hand_swing_min_m &&
-      glm::length(hmd_velocity_ws_) >= p.gait_lock_min_speed_mps) {
+      glm::length(hmd_velocity_ws()) >= p.gait_lock_min_speed_mps) {
     // The left hand forward (a maximum): the right leg is forward, its foot landing.
     hand_event_interval_s_ = std::max(interval, 1e-3f);
     hand_event_foot_ = extreme.maximum ? 1 : 0;
@@ -940,8 +887,8 @@ void BodySolver::hand_swing_event() {
   follow_step_period(hand_event_interval_s_);
   const float swing = p.gait_swing_share * lock_period_s_;
   // Walking backwards the foot forward of the body is the trailing one: the other one lands.
-  const glm::vec3 travel = flat(hmd_velocity_ws_);
-  const bool backwards = glm::dot(travel, body_heading_ws_) < 0.f;
+  const glm::vec3 travel = flat(hmd_velocity_ws());
+  const bool backwards = glm::dot(travel, body_heading_ws()) < 0.f;
   const int landing = backwards ? 1 - hand_event_foot_ : hand_event_foot_;
   // When the foot should land, from now: negative when the extreme was confirmed after that
   // (the schedule keeps the true beat; a foot still in the air lands as soon as it can).
@@ -1009,7 +956,7 @@ bool BodySolver::phase_lock_enabled() const {
 bool BodySolver::lock_is_on() const {
   const SolverParams& p = params_;
   return lock_since_event_s_ < p.gait_lock_timeout_periods * lock_period_s_ &&
-         glm::length(hmd_velocity_ws_) >= p.gait_lock_min_speed_mps &&
+         glm::length(hmd_velocity_ws()) >= p.gait_lock_min_speed_mps &&
          (p.gait_lock_tolerance <= 0.f || lock_regular_peaks_ >= 2);
 }
 
@@ -1036,7 +983,7 @@ BodySolver::GaitLock BodySolver::phase_locked_gait(SolveOutput& out) {
   FootRuntime& foot = feet_[which];
   if (foot.state == FootState::stepping) {
     foot.speed_modifier = 1.f / swing_s;
-    foot.target_heading_ws = body_heading_ws_;
+    foot.target_heading_ws = body_heading_ws();
   }
   last_stepped_ = std::uint8_t(which);
   // Free-running until the next maximum corrects it: the next lift-off one period later.
@@ -1058,8 +1005,8 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
   // Each foot's spot: beside the pelvis on the ground, across the body's heading; where it will
   // be gait_predict_s from now decides whether the foot steps.
   const glm::vec3 root{hips_ws_.x, ground_y_m_, hips_ws_.z};
-  const glm::vec3 left_ws{body_heading_ws_.z, 0.f, -body_heading_ws_.x};
-  const glm::vec3 velocity = flat(hmd_velocity_ws_);
+  const glm::vec3 left_ws{body_heading_ws().z, 0.f, -body_heading_ws().x};
+  const glm::vec3 velocity = flat(hmd_velocity_ws());
   float best_score = 0.f;
   int best = -1;
   float scores[2] = {0.f, 0.f};
@@ -1141,9 +1088,9 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
   FootRuntime& foot = feet_[best];
   if (foot.state == FootState::stepping) {
     foot.speed_modifier = 1.f / duration;
-    foot.target_heading_ws = body_heading_ws_;
+    foot.target_heading_ws = body_heading_ws();
   } else {
-    foot.heading_ws = body_heading_ws_;  // already in place: turn on the spot
+    foot.heading_ws = body_heading_ws();  // already in place: turn on the spot
   }
   last_stepped_ = std::uint8_t(best);
 }
@@ -1157,7 +1104,7 @@ void BodySolver::evaluate_balance(SolveOutput& out) {
   // Algorithm 1 line 1: θ = angle between COP->COM and the inverse of gravity.
   out.theta_rad = angle_from_up(com - cop);
   // Line 2: φ = signed angle from ImF (HMD forward on the ground) to ImD (COP -> Q).
-  const glm::vec3 imf = body_heading_ws_;
+  const glm::vec3 imf = body_heading_ws();
   const glm::vec3 imd = q - cop;
   out.phi_rad = signed_angle_about_up(imf, imd);
   out.imbalanced = out.theta_rad > p.theta_trigger_rad;
@@ -1201,7 +1148,7 @@ void BodySolver::evaluate_balance(SolveOutput& out) {
     if (p.foot_yaw_follows_body) {
       for (auto& foot : feet_) {
         if (foot.state == FootState::stepping) {
-          foot.target_heading_ws = body_heading_ws_;
+          foot.target_heading_ws = body_heading_ws();
         }
       }
     }
@@ -1215,22 +1162,22 @@ void BodySolver::evaluate_balance(SolveOutput& out) {
         glm::length(flat(q - left)) >= glm::length(flat(q - right)) ? Foot::left : Foot::right;
     start_step(far, neutral_foot_ws(far), out);
     if (feet_[int(far)].state == FootState::stepping) {
-      feet_[int(far)].target_heading_ws = body_heading_ws_;
+      feet_[int(far)].target_heading_ws = body_heading_ws();
     }
     return;
   }
   if (p.turn_in_place_rad > 0.f) {
     // [embody] Turn in place: the foot whose heading differs most from the body's steps round.
-    const float dl = std::fabs(signed_angle_about_up(feet_[0].heading_ws, body_heading_ws_));
-    const float dr = std::fabs(signed_angle_about_up(feet_[1].heading_ws, body_heading_ws_));
+    const float dl = std::fabs(signed_angle_about_up(feet_[0].heading_ws, body_heading_ws()));
+    const float dr = std::fabs(signed_angle_about_up(feet_[1].heading_ws, body_heading_ws()));
     if (std::max(dl, dr) > p.turn_in_place_rad) {
       const Foot turn = dl >= dr ? Foot::left : Foot::right;
       start_step(turn, neutral_foot_ws(turn), out);
       FootRuntime& foot = feet_[int(turn)];
       if (foot.state == FootState::stepping) {
-        foot.target_heading_ws = body_heading_ws_;
+        foot.target_heading_ws = body_heading_ws();
       } else {
-        foot.heading_ws = body_heading_ws_;  // already in place: turn on the spot
+        foot.heading_ws = body_heading_ws();  // already in place: turn on the spot
       }
     }
   }

@@ -9,6 +9,7 @@ add_executable(embody_core_tests
   no_allocation_test.cpp
   skeleton_test.cpp
   solver_params_test.cpp
+  tracking_filter_test.cpp
   tracking_input_test.cpp
   two_bone_ik_test.cpp)
 target_link_libraries(embody_core_tests PRIVATE embody_core embody_test_support embody_options)

@@ -25,6 +25,7 @@
 #include "embody/core/motion_database.h"
 #include "embody/core/skeleton.h"
 #include "embody/core/solver_params.h"
+#include "embody/core/tracking_filter.h"
 #include "embody/core/tracking_input.h"
 
 namespace embody::core {
@@ -224,22 +225,16 @@ class BodySolver {
   float hand_m_ = 0.f;                 // wrist to 3rd metacarpale
   float foot_m_ = 0.f;                 // heel to toe tip
 
-  // Tracking state.
-  Pose last_hmd_{};
-  Pose last_left_{};
-  Pose last_right_{};
-  glm::vec3 prev_hmd_position_ws_{0.f};
-  float hmd_speed_mps_ = 0.f;
-  std::uint8_t last_valid_mask_ = kAllValid;
+  // Stage 1: the tracking filter (held poses, wrists, HMD speed, the body's heading).
+  TrackingFilter tracking_{};
   // The avatar's heading: unit horizontal vector, where its +Z (forward) points in world space.
-  // Kept as a vector, not an angle, so the tick needs no sin/cos (docs/solver.md, determinism).
-  glm::vec3 body_heading_ws_{0.f, 0.f, -1.f};
-  // [embody] The pelvis' heading (= body_heading_ws_ unless hips_yaw_feet_weight > 0).
+  const glm::vec3& body_heading_ws() const { return tracking_.frame().body_heading_ws; }
+  // [embody] Low-passed horizontal HMD velocity (m/s), for the gait.
+  const glm::vec3& hmd_velocity_ws() const { return tracking_.frame().hmd_velocity_ws; }
+  // [embody] The pelvis' heading (= the body's unless hips_yaw_feet_weight > 0).
   glm::vec3 hips_heading_ws_{0.f, 0.f, -1.f};
   // [embody] The low-passed heading of the turn-in-place check.
   glm::vec3 turn_heading_ws_{0.f, 0.f, -1.f};
-  // [embody] Low-passed horizontal HMD velocity (m/s), for the hinge fade and the gait.
-  glm::vec3 hmd_velocity_ws_{0.f};
   float hunch_m_ = 0.f;                       // [embody] low-passed pelvis set-back from the hands
   std::array<glm::vec3, 2> elbow_pole_ws_{};  // [embody] low-passed elbow poles (unit), by side
   float stance_half_width_m_ = 0.f;           // a foot's neutral spot beside the pelvis
