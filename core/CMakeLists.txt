@@ -10,6 +10,7 @@ add_library(embody_core STATIC
   src/solver_params.cpp
   src/tracking_filter.cpp
   src/tracking_input.cpp
+  src/trunk.cpp
   src/two_bone_ik.cpp)
 add_library(embody::core ALIAS embody_core)
 target_include_directories(embody_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -241,8 +241,7 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
   // Feet under the hips, planted, facing the body's heading.
   const glm::quat head_rot = standing.hmd.orientation_ws * kYawPi;
   const glm::vec3 head_ws = standing.hmd.position_ws - head_rot * eye_offset_head_ls_;
-  hips_ws_ = {head_ws.x, ground + rest_offsets_ls_[index_of(Joint::hips)].y, head_ws.z};
-  hips_velocity_ws_ = glm::vec3(0.f);
+  trunk_.reset({head_ws.x, ground + rest_offsets_ls_[index_of(Joint::hips)].y, head_ws.z});
   for (int f = 0; f < 2; ++f) {
     FootRuntime& foot = feet_[f];
     foot.position_ws = neutral_foot_ws(static_cast<Foot>(f));
@@ -269,7 +268,7 @@ glm::vec3 BodySolver::neutral_foot_ws(Foot foot) const {
   const float side = foot == Foot::left ? stance_half_width_m_ : -stance_half_width_m_;
   // The avatar's left (+X) in world space is the heading turned a quarter clockwise from above.
   const glm::vec3 left_ws{body_heading_ws().z, 0.f, -body_heading_ws().x};
-  glm::vec3 p = hips_ws_ + left_ws * side;
+  glm::vec3 p = trunk_.hips_ws() + left_ws * side;
   p.y = ground_y_m_;
   return p;
 }
@@ -292,7 +291,7 @@ void BodySolver::start_step(Foot which, const glm::vec3& target_in, SolveOutput&
   target.y = ground_y_m_;
   if (params_.max_step_length_m > 0.f && params_.gait_step_duration_s <= 0.f) {
     // [embody] keep the target within reach of the hips.
-    const glm::vec3 hips_ground{hips_ws_.x, ground_y_m_, hips_ws_.z};
+    const glm::vec3 hips_ground{trunk_.hips_ws().x, ground_y_m_, trunk_.hips_ws().z};
     const glm::vec3 d = target - hips_ground;
     const float length = glm::length(d);
     if (length > params_.max_step_length_m) {
@@ -494,80 +493,23 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     hips_heading_ws_ = body_heading_ws();
   }
   const glm::quat body_rot = heading_rotation(hips_heading_ws_);
-  const glm::quat head_rot = hmd.orientation_ws * kYawPi;
-  const glm::vec3 head_ws = hmd.position_ws - head_rot * eye_offset_head_ls_;
-  // Neck half-way between the body's heading and the head (normalised lerp on the short arc).
-  const glm::quat head_near = glm::dot(body_rot, head_rot) < 0.f ? -head_rot : head_rot;
-  const glm::quat neck_rot = glm::normalize(body_rot + head_near);
-  const glm::vec3 neck_ws = head_ws - neck_rot * rest_offsets_ls_[index_of(Joint::head)];
-  const float trunk_m =
-      rest_offsets_ls_[index_of(Joint::spine)].y + rest_offsets_ls_[index_of(Joint::chest)].y +
-      rest_offsets_ls_[index_of(Joint::upper_chest)].y + rest_offsets_ls_[index_of(Joint::neck)].y;
-  glm::vec3 lean{0.f};
-  const glm::vec3 body_forward = body_rot * glm::vec3(0.f, 0.f, 1.f);
-  // The pelvis sits at most this share of the trunk's length behind or beside the neck: the trunk
-  // stays at least 45° from horizontal (a deep crouch may raise it, below).
-  float lean_cap_share = 0.7f;
-  if (p.crouch_pelvis_share > 0.f) {
-    // [embody] Crouch and bend: beyond a dead zone (head bob, nodding), the pelvis follows the
-    // head down by a share of its drop (the knees bend) and the trunk flexes at the hips for the
-    // rest, which puts the pelvis behind the head.
-    const float drop = std::max(
-        0.f, standing_eye_height_m_ - (hmd.position_ws.y - ground_y_m_) - p.crouch_dead_zone_m);
-    float pelvis_drop = p.crouch_pelvis_share * drop;
-    if (p.crouch_pelvis_max_drop_share > 0.f) {
-      // [embody] The knees fold only so far: the pelvis' share saturates, the hinge takes the rest.
-      const float max_drop =
-          p.crouch_pelvis_max_drop_share * rest_offsets_ls_[index_of(Joint::hips)].y;
-      // x m / (m + x): slope 1 at the top, never past m; no libm (the tick stays bit-exact).
-      pelvis_drop = pelvis_drop * max_drop / (max_drop + pelvis_drop);
-    }
-    const float vertical = std::max(trunk_m - (drop - pelvis_drop), 0.3f * trunk_m);
-    const float crouch_lean_m = std::sqrt(trunk_m * trunk_m - vertical * vertical);
-    lean -= body_forward * crouch_lean_m;
-    // [embody] Reaching far down the trunk bends over further than any other lean may take it.
-    lean_cap_share =
-        std::max(lean_cap_share, std::min(crouch_lean_m / trunk_m, p.crouch_max_lean_share));
-  }
-  if (p.hunch_from_hands_gain > 0.f) {
-    // [embody] Hunch: hands hanging behind the eyes mean the trunk leans forward.
-    const float shoulder_y = neck_ws.y - 0.5f * rest_offsets_ls_[index_of(Joint::head)].y;
-    float sum = 0.f;
-    int count = 0;
-    for (int side = 0; side < 2; ++side) {
-      if ((mask & (side == 0 ? kLeftValid : kRightValid)) == 0) {
-        continue;
-      }
-      const glm::vec3& wrist = wrist_ws[side];
-      if (wrist.y < shoulder_y) {
-        sum += glm::dot(flat(hmd.position_ws - wrist), body_forward);
-        ++count;
-      }
-    }
-    const float excess =
-        count > 0 ? std::max(0.f, sum / float(count) - eye_offset_head_ls_.z) : 0.f;
-    const float hunch_target = p.hunch_from_hands_gain * excess;
-    hunch_m_ = first_step_ && p.settle_on_first_tick
-                   ? hunch_target
-                   : hunch_m_ + (hunch_target - hunch_m_) * (dt_s / (p.hunch_filter_tau_s + dt_s));
-    lean -= body_forward * hunch_m_;
-  }
-  const float lean_m = glm::length(lean);
-  if (lean_m > lean_cap_share * trunk_m) {
-    lean *= lean_cap_share * trunk_m / lean_m;
-  }
-  const glm::vec3 hips_target =
-      neck_ws + lean - kUp * std::sqrt(std::max(trunk_m * trunk_m - glm::dot(lean, lean), 0.f));
+  const TrunkBody trunk_body{rest_offsets_ls_, eye_offset_head_ls_, standing_eye_height_m_,
+                             ground_y_m_};
+  const TrunkPose trunk = trunk_.place(p, trunk_body, dt_s, frame, body_rot, first_step_);
+  const glm::vec3& head_ws = trunk.head_ws;
+  const glm::quat& head_rot = trunk.head_rot;
+  const glm::vec3& neck_ws = trunk.neck_ws;
+  const glm::quat& neck_rot = trunk.neck_rot;
+  const float trunk_m = trunk.trunk_m;
   if (matching) {
     // [match] The pelvis where the matched frame has it: its hip joints' midpoint on the target.
     const glm::vec3 mid_hips_ls = 0.5f * (rest_offsets_ls_[index_of(Joint::left_upper_leg)] +
                                           rest_offsets_ls_[index_of(Joint::right_upper_leg)]);
-    hips_ws_ = match_out_.pelvis_ws - body_rot * mid_hips_ls;
-    hips_velocity_ws_ = glm::vec3(0.f);
-  } else if (first_step_) {
-    hips_ws_ = hips_target;
-    hips_velocity_ws_ = glm::vec3(0.f);
-    if (p.settle_on_first_tick) {
+    trunk_.set_hips(match_out_.pelvis_ws - body_rot * mid_hips_ls, trunk.hips_target_ws);
+  } else {
+    trunk_.follow(p, dt_s, trunk.hips_target_ws, first_step_);
+    if (first_step_ && p.settle_on_first_tick) {
+      // [embody] The planted feet start under the pelvis where this tick puts it.
       for (int f = 0; f < 2; ++f) {
         FootRuntime& foot = feet_[f];
         if (foot.state == FootState::planted) {
@@ -576,31 +518,14 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
         }
       }
     }
-  } else {
-    // Implicit Euler of x'' = k (target - x) - c (x' - f target'): unconditionally stable for
-    // any dt. f = 0 is the paper's spring; f > 0 [embody] removes the lag behind a moving target.
-    const float k = p.trunk_stiffness;
-    const float c = p.trunk_damping;
-    glm::vec3 target_velocity =
-        (p.trunk_velocity_feedforward / dt_s) * (hips_target - prev_hips_target_ws_);
-    target_velocity.y *= p.trunk_feedforward_vertical_share;
-    hips_velocity_ws_ =
-        (hips_velocity_ws_ + (dt_s * k) * (hips_target - hips_ws_) + (dt_s * c) * target_velocity) /
-        (1.f + dt_s * c + dt_s * dt_s * k);
-    hips_ws_ += dt_s * hips_velocity_ws_;
-    const glm::vec3 lag = hips_ws_ - hips_target;
-    const float lag_m = glm::length(lag);
-    if (lag_m > p.trunk_max_lag_m) {
-      hips_ws_ = hips_target + lag * (p.trunk_max_lag_m / lag_m);
-    }
   }
-  prev_hips_target_ws_ = hips_target;
+  const glm::vec3& hips_ws = trunk_.hips_ws();
 
   // --- Pose every joint (world space). -----------------------------------------------------------
   auto& w = out.world;
-  w[index_of(Joint::hips)] = {hips_ws_, body_rot};
-  const glm::vec3 trunk_axis = safe_normalize(neck_ws - hips_ws_, kUp);
-  const float trunk_scale = glm::length(neck_ws - hips_ws_) / trunk_m;
+  w[index_of(Joint::hips)] = {hips_ws, body_rot};
+  const glm::vec3 trunk_axis = safe_normalize(neck_ws - hips_ws, kUp);
+  const float trunk_scale = glm::length(neck_ws - hips_ws) / trunk_m;
   const glm::quat trunk_rot =
       rotation_from_axes(RestFrame::trunk, trunk_axis, body_rot * glm::vec3(1.f, 0.f, 0.f));
   // [embody] With the trunk twist the pelvis turns part-way to the feet, but the shoulders keep
@@ -621,7 +546,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   const glm::vec3& chest_forward_ws = body_heading_ws();
   const glm::vec3 chest_left_ws{chest_forward_ws.z, 0.f, -chest_forward_ws.x};
   {
-    glm::vec3 at = hips_ws_;
+    glm::vec3 at = hips_ws;
     for (Joint j : {Joint::spine, Joint::chest, Joint::upper_chest, Joint::neck}) {
       at += trunk_rot * (rest_offsets_ls_[index_of(j)] * trunk_scale);
       w[index_of(j)] = {at, j == Joint::upper_chest ? upper_rot : trunk_rot};
@@ -697,7 +622,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
         side == 0 ? index_of(Joint::left_upper_leg) : index_of(Joint::right_upper_leg);
     const FootRuntime& foot = feet_[side];
     const glm::quat foot_rot = heading_rotation(foot.heading_ws);
-    const glm::vec3 hip_ws = hip_joint_ws(side, hips_ws_, body_rot);
+    const glm::vec3 hip_ws = hip_joint_ws(side, hips_ws, body_rot);
     glm::vec3 ankle_target = foot.position_ws + kUp * ankle_above_sole_m(side);
     glm::vec3 pole = foot_rot * glm::vec3(0.f, 0.f, 1.f) + body_rot * glm::vec3(0.f, 0.f, 1.f);
     if (matching) {
@@ -809,7 +734,7 @@ void BodySolver::compute_com(SolveOutput& out) const {
 glm::vec3 BodySolver::gait_landing_target(int foot, float landing_in_s) const {
   // Beside where the pelvis will be when the foot lands, plus the lead: the foot stays planted
   // while the body passes over it, so it lands ahead by half the distance covered meanwhile.
-  const glm::vec3 root{hips_ws_.x, ground_y_m_, hips_ws_.z};
+  const glm::vec3 root{trunk_.hips_ws().x, ground_y_m_, trunk_.hips_ws().z};
   const glm::vec3 left_ws{body_heading_ws().z, 0.f, -body_heading_ws().x};
   const glm::vec3 velocity = flat(hmd_velocity_ws());
   const glm::vec3 landing_root = root + velocity * landing_in_s;
@@ -1004,7 +929,7 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
   }
   // Each foot's spot: beside the pelvis on the ground, across the body's heading; where it will
   // be gait_predict_s from now decides whether the foot steps.
-  const glm::vec3 root{hips_ws_.x, ground_y_m_, hips_ws_.z};
+  const glm::vec3 root{trunk_.hips_ws().x, ground_y_m_, trunk_.hips_ws().z};
   const glm::vec3 left_ws{body_heading_ws().z, 0.f, -body_heading_ws().x};
   const glm::vec3 velocity = flat(hmd_velocity_ws());
   float best_score = 0.f;
@@ -1043,7 +968,7 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
       score = std::max(score, yaw / p.turn_in_place_rad);
     }
     if (reach_rule) {
-      const glm::vec3 hip = hip_joint_ws(f, hips_ws_, hips_rot);
+      const glm::vec3 hip = hip_joint_ws(f, trunk_.hips_ws(), hips_rot);
       const glm::vec3 ankle = feet_[f].position_ws + kUp * ankle_above_sole_m(f);
       const float beyond = glm::length(ankle - hip) - (thigh_m_ + shank_m_);
       if (beyond > p.gait_unreachable_step_m) {

@@ -11,6 +11,7 @@ add_executable(embody_core_tests
   solver_params_test.cpp
   tracking_filter_test.cpp
   tracking_input_test.cpp
+  trunk_test.cpp
   two_bone_ik_test.cpp)
 target_link_libraries(embody_core_tests PRIVATE embody_core embody_test_support embody_options)
 gtest_discover_tests(embody_core_tests DISCOVERY_TIMEOUT 60)

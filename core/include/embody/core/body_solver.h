@@ -27,6 +27,7 @@
 #include "embody/core/solver_params.h"
 #include "embody/core/tracking_filter.h"
 #include "embody/core/tracking_input.h"
+#include "embody/core/trunk.h"
 
 namespace embody::core {
 
@@ -235,7 +236,6 @@ class BodySolver {
   glm::vec3 hips_heading_ws_{0.f, 0.f, -1.f};
   // [embody] The low-passed heading of the turn-in-place check.
   glm::vec3 turn_heading_ws_{0.f, 0.f, -1.f};
-  float hunch_m_ = 0.f;                       // [embody] low-passed pelvis set-back from the hands
   std::array<glm::vec3, 2> elbow_pole_ws_{};  // [embody] low-passed elbow poles (unit), by side
   float stance_half_width_m_ = 0.f;           // a foot's neutral spot beside the pelvis
   std::uint8_t last_stepped_ = 1;             // the foot that stepped last (gait alternation)
@@ -262,10 +262,8 @@ class BodySolver {
   float hand_previous_interval_s_ = 10.f;  // the interval of the counted extreme before
   std::uint8_t hand_event_foot_ = 0;       // the foot that lands after it
 
-  // Trunk spring-damper state.
-  glm::vec3 hips_ws_{0.f};
-  glm::vec3 hips_velocity_ws_{0.f};
-  glm::vec3 prev_hips_target_ws_{0.f};  // [embody] for the trunk's velocity feed-forward
+  // Stage 2: the trunk (head, neck, the pelvis' lean and spring-damper).
+  Trunk trunk_{};
 
   std::array<FootRuntime, 2> feet_{};
   float cooldown_s_ = 0.f;
