@@ -5,12 +5,15 @@
 namespace embody::core {
 namespace {
 
-// Mass fractions: the paper's Table 1 (de Leva 1996, Table 4). COM positions: de Leva 1996 Table 4
+// Mass fractions: de Leva 1996, Table 4, which the paper's Table 1 reproduces with two misprints:
+// the upper trunk (male 15.95 %, female 15.54 %; de Leva: 15.96 % and 15.45 %) and the female
+// trunk (45.57 %; de Leva: 42.57 %, the sum of its three parts). With de Leva's values the tables
+// sum to 100.00 % (male) and 99.99 % (female) of the body mass. COM positions: de Leva 1996 Table 4
 // longitudinal CM position, % of segment length from the proximal (cranial for head and trunk
 // parts) end point. Indexed by Segment.
 constexpr std::array<SegmentParameters, kSegmentTypeCount> kMale = {{
     {0.0694f, 0.5976f},  // head (vertex -> gonion midpoint, from vertex)
-    {0.1595f, 0.2999f},  // upper trunk (C7 -> xiphoid)
+    {0.1596f, 0.2999f},  // upper trunk (C7 -> xiphoid)
     {0.1633f, 0.4502f},  // middle trunk (xiphoid -> navel)
     {0.1117f, 0.6115f},  // lower trunk (navel -> mid hip joints)
     {0.0271f, 0.5772f},  // upper arm
@@ -22,7 +25,7 @@ constexpr std::array<SegmentParameters, kSegmentTypeCount> kMale = {{
 }};
 constexpr std::array<SegmentParameters, kSegmentTypeCount> kFemale = {{
     {0.0668f, 0.5894f},
-    {0.1554f, 0.2077f},
+    {0.1545f, 0.2077f},
     {0.1465f, 0.4512f},
     {0.1247f, 0.4920f},
     {0.0255f, 0.5754f},

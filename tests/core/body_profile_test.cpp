@@ -21,15 +21,26 @@ TEST(BodyProfile, SegmentMassesAreTable1TimesBodyMass) {
   EXPECT_NEAR(segment_mass_kg(p, Segment::thigh), 0.1416f * 80.f, 1e-5f);
 }
 
-TEST(BodyProfile, FemaleTrunkIsTheSumOfItsThreePartsNotThe4557Row) {
-  const auto& t = segment_parameters(Sex::female);
-  const float trunk = t[int(Segment::upper_trunk)].mass_fraction +
-                      t[int(Segment::middle_trunk)].mass_fraction +
-                      t[int(Segment::lower_trunk)].mass_fraction;
-  EXPECT_NEAR(trunk, 0.4266f, 1e-5f);
-  // All 16 segments: 100.08 % of the body mass for the female table, 99.99 % for the male.
-  EXPECT_NEAR(total_segment_mass_kg(BodyProfile{Sex::female, 100.f, 1.7f}), 100.08f, 1e-3f);
-  EXPECT_NEAR(total_segment_mass_kg(BodyProfile{Sex::male, 100.f, 1.7f}), 99.99f, 1e-3f);
+// The paper's Table 1 misprints de Leva's (1996) Table 4 twice: the upper trunk (15.95 % male,
+// 15.54 % female) and the female trunk (45.57 %). De Leva's own values: upper trunk 15.96 % and
+// 15.45 %, trunk 43.46 % and 42.57 %, each the sum of its three parts.
+TEST(BodyProfile, TheTrunkMassesAreDeLevasNotThePapersMisprints) {
+  const auto trunk = [](Sex sex) {
+    const auto& t = segment_parameters(sex);
+    return t[int(Segment::upper_trunk)].mass_fraction +
+           t[int(Segment::middle_trunk)].mass_fraction + t[int(Segment::lower_trunk)].mass_fraction;
+  };
+  EXPECT_EQ(segment_parameters(Sex::male)[int(Segment::upper_trunk)].mass_fraction, 0.1596f);
+  EXPECT_EQ(segment_parameters(Sex::female)[int(Segment::upper_trunk)].mass_fraction, 0.1545f);
+  EXPECT_NEAR(trunk(Sex::male), 0.4346f, 1e-6f);
+  EXPECT_NEAR(trunk(Sex::female), 0.4257f, 1e-6f);
+}
+
+TEST(BodyProfile, AllSixteenSegmentsWeighTheWholeBody) {
+  // De Leva's tables sum to 100.00 % (male) and 99.99 % (female, his rounding to 0.01 %); with
+  // the paper's misprints they summed to 99.99 % and 100.08 %.
+  EXPECT_NEAR(total_segment_mass_kg(BodyProfile{Sex::male, 100.f, 1.7f}), 100.f, 1e-3f);
+  EXPECT_NEAR(total_segment_mass_kg(BodyProfile{Sex::female, 100.f, 1.7f}), 99.99f, 1e-3f);
 }
 
 TEST(BodyProfile, RejectsImpossibleBodies) {

@@ -1111,13 +1111,13 @@ std::uint64_t run_scripted(const SolverParams& params,
 // They change whenever the solver's arithmetic changes; update them deliberately, and say why in
 // the commit. A hash computed twice in one process could not catch a change; these can.
 TEST(Determinism, SeedMatchesItsCommittedHash) {
-  constexpr std::uint64_t kExpected = 0xebfae6f864915aafull;
+  constexpr std::uint64_t kExpected = 0x8e8769843a6f12afull;
   const std::uint64_t got = run_scripted(SolverParams::seed());
   EXPECT_EQ(got, kExpected) << std::hex << "got 0x" << got;
 }
 
 TEST(Determinism, EmbodyMatchesItsCommittedHash) {
-  constexpr std::uint64_t kExpected = 0x7fc85b3941c944edull;
+  constexpr std::uint64_t kExpected = 0xf8117b2d55e44d32ull;
   const std::uint64_t got = run_scripted(SolverParams::embody());
   EXPECT_EQ(got, kExpected) << std::hex << "got 0x" << got;
 }
@@ -1130,7 +1130,7 @@ TEST(Determinism, EmbodyWithAFixedAvatarMatchesItsCommittedHash) {
   params.calibration_mode = CalibrationMode::fixed_avatar_ground_offset;
   BodyProfile tall = BodyProfile::average_male();
   tall.height_m = 1.9f;
-  constexpr std::uint64_t kExpected = 0xec9ec225a5fb966cull;
+  constexpr std::uint64_t kExpected = 0x40eaf11c2a17f6c6ull;
   const std::uint64_t got = run_scripted(params, tall);
   EXPECT_EQ(got, kExpected) << std::hex << "got 0x" << got;
 }
