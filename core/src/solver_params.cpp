@@ -13,6 +13,9 @@ SolverParams SolverParams::embody() {
   // 90 Hz so that no value hangs on one tick rate (docs/solver.md, "Tuning the preset"). They are
   // the search's, unrounded: near its optimum the gait is chaotic (a small change can move a
   // clip's steps by half a stride). docs/solver.md, "The embody preset", describes each switch.
+  // The avatar takes the user's stature: a fixed-size avatar over a moved ground puts the feet of a
+  // user who is not the profile's height off the floor they stand on (docs/solver.md).
+  p.calibration_mode = CalibrationMode::scale_to_user;
   p.max_step_height_m = 0.05f;          // apex 2.5 cm: the seed's 0.5 * |step| is a high knee lift
   p.hmd_speed_filter_tau_s = 0.1446f;   // §3.3: low-pass instead of raw frame differences
   p.hmd_speed_horizontal = true;        // nodding is not walking

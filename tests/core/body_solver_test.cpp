@@ -617,7 +617,7 @@ TEST(TrackingLoss, ResetsBothFeetForHalfASecondThenPlantsThemAtNeutral) {
   // Neutral: under the hip joints, on the ground, facing the body's heading.
   const glm::vec3 left_hip = out.world[index_of(Joint::left_upper_leg)].position;
   EXPECT_NEAR(out.feet[0].position_ws.x, left_hip.x, 0.02f);
-  EXPECT_EQ(out.feet[0].position_ws.y, 0.f);
+  EXPECT_EQ(out.feet[0].position_ws.y, solver.ground_y_m());
 }
 
 TEST(TrackingLoss, HeldHmdKeepsTheBodyStill) {
@@ -813,14 +813,14 @@ TEST(Errors, CalibrationRejectsBadProfileAndUntrackedHmd) {
   in.valid_mask = kLeftValid | kRightValid;
   EXPECT_EQ(solver.calibrate(BodyProfile{}, SolverParams::seed(), in),
             CalibrationError::hmd_not_tracked);
-  EXPECT_EQ(solver.calibrate(BodyProfile{}, SolverParams::seed(), standing_input(0, 0, 0, 0.5f)),
+  EXPECT_EQ(solver.calibrate(BodyProfile{}, SolverParams::embody(), standing_input(0, 0, 0, 0.5f)),
             CalibrationError::height_out_of_range);
   EXPECT_FALSE(solver.calibrated());
 }
 
-TEST(Calibration, ScalesTheAvatarToTheEyeHeight) {
+TEST(Calibration, EmbodyScalesTheAvatarToTheEyeHeight) {
   BodySolver solver;
-  ASSERT_EQ(solver.calibrate(BodyProfile{}, SolverParams::seed(), standing_input(0, 0, 0, 1.5f)),
+  ASSERT_EQ(solver.calibrate(BodyProfile{}, SolverParams::embody(), standing_input(0, 0, 0, 1.5f)),
             CalibrationError::ok);
   EXPECT_NEAR(solver.stature_m(), 1.5f / 0.936f, 1e-5f);
   EXPECT_EQ(solver.ground_y_m(), 0.f);
@@ -872,9 +872,10 @@ TEST(Errors, CalibrationRejectsProportionsThatAreNotABody) {
   EXPECT_EQ(to_string(CalibrationError::bad_proportions), "bad_proportions");
 }
 
-TEST(Calibration, FixedAvatarMovesTheGroundToMatchEyeHeight) {
-  SolverParams params = SolverParams::seed();
-  params.calibration_mode = CalibrationMode::fixed_avatar_ground_offset;
+// §3.2: the paper's avatar keeps its size and the ground moves.
+TEST(Calibration, TheSeedKeepsTheAvatarsSizeAndMovesTheGroundToMatchEyeHeight) {
+  const SolverParams params = SolverParams::seed();
+  ASSERT_EQ(params.calibration_mode, CalibrationMode::fixed_avatar_ground_offset);
   BodySolver solver;
   ASSERT_EQ(solver.calibrate(BodyProfile{Sex::female, 60.f, 1.70f}, params,
                              standing_input(0, 0, 0, 1.5f)),
@@ -1111,7 +1112,7 @@ std::uint64_t run_scripted(const SolverParams& params,
 // They change whenever the solver's arithmetic changes; update them deliberately, and say why in
 // the commit. A hash computed twice in one process could not catch a change; these can.
 TEST(Determinism, SeedMatchesItsCommittedHash) {
-  constexpr std::uint64_t kExpected = 0x8e8769843a6f12afull;
+  constexpr std::uint64_t kExpected = 0x190e4551fcacdbd7ull;
   const std::uint64_t got = run_scripted(SolverParams::seed());
   EXPECT_EQ(got, kExpected) << std::hex << "got 0x" << got;
 }

@@ -102,7 +102,7 @@ std::string fold_name(const ::testing::TestParamInfo<FoldBound>& param_info) {
 INSTANTIATE_TEST_SUITE_P(
     Mocap, AccuracyHeldOut,
     ::testing::Values(FoldBound{Mode::kStatue, 28.38, 23.17, 55.68, 65.00, 32.15, 2113.0},
-                      FoldBound{Mode::kSeed, 29.43, 19.29, 10.05, 43.63, 74.95, 2328.4},
+                      FoldBound{Mode::kSeed, 30.48, 20.19, 16.57, 44.47, 72.19, 2344.1},
                       FoldBound{Mode::kEmbody, 31.81, 19.06, 52.04, 49.09, 16.51, 1471.7}),
     fold_name);
 
@@ -149,17 +149,17 @@ std::string name_of(const ::testing::TestParamInfo<Bound>& info) {
 INSTANTIATE_TEST_SUITE_P(
     Mocap, AccuracyInSample,
     ::testing::Values(
-        Bound{"cc_006_01_walk", SolverMode::kSeed, 13.09, 18.99, 117.97, 3818.1},
+        Bound{"cc_006_01_walk", SolverMode::kSeed, 12.95, 18.88, 117.97, 3811.0},
         Bound{"cc_006_01_walk", SolverMode::kEmbody, 7.17, 10.47, 20.89, 1013.3},
-        Bound{"cc_006_10_turn_in_place_left_excerpt", SolverMode::kSeed, 14.67, 19.82, 7.61,
-              1135.7},
+        Bound{"cc_006_10_turn_in_place_left_excerpt", SolverMode::kSeed, 15.11, 19.98, 6.87,
+              1105.3},
         Bound{"cc_006_10_turn_in_place_left_excerpt", SolverMode::kEmbody, 10.99, 17.07, 36.98,
               801.8},
-        Bound{"cc_002_06_bend_scoop_pickup_excerpt", SolverMode::kSeed, 28.53, 42.14, 17.19,
-              2052.5},
+        Bound{"cc_002_06_bend_scoop_pickup_excerpt", SolverMode::kSeed, 28.59, 41.95, 14.71,
+              1864.6},
         Bound{"cc_002_06_bend_scoop_pickup_excerpt", SolverMode::kEmbody, 13.32, 19.57, 2.50,
               858.1},
-        Bound{"cmu131_01_start_walk_stop_m", SolverMode::kSeed, 14.45, 22.85, 36.36, 1281.4},
+        Bound{"cmu131_01_start_walk_stop_m", SolverMode::kSeed, 21.57, 33.32, 38.99, 1341.8},
         Bound{"cmu131_01_start_walk_stop_m", SolverMode::kEmbody, 13.00, 22.00, 28.85, 225.1},
         Bound{"cc_007_06_walk", SolverMode::kEmbody, 9.29, 15.25, 61.54, 1098.6}),
     name_of);

@@ -15,10 +15,11 @@
 namespace embody::core {
 
 enum class CalibrationMode : std::uint8_t {
-  // Default: the avatar is scaled to the user's stature, measured from the standing eye height.
+  // [embody] The avatar is scaled to the user's stature, measured from the standing eye height
+  // (embody(), match()).
   scale_to_user = 0,
-  // The paper's §3.2: the avatar keeps BodyProfile::height_m and the ground is moved so the
-  // avatar's eyes sit at the measured eye height (ground_offset_m = eye height - avatar eye
+  // The paper's §3.2 (seed()): the avatar keeps BodyProfile::height_m and the ground is moved so
+  // the avatar's eyes sit at the measured eye height (ground_offset_m = eye height - avatar eye
   // height).
   fixed_avatar_ground_offset = 1,
 };
@@ -34,7 +35,7 @@ enum class GaitMode : std::uint8_t {
 
 struct SolverParams {
   // --- Calibration ------------------------------------------------------------------------------
-  CalibrationMode calibration_mode = CalibrationMode::scale_to_user;
+  CalibrationMode calibration_mode = CalibrationMode::fixed_avatar_ground_offset;
   // Eye height / stature: 0.936 (Drillis & Contini 1966 via Winter 2009 Fig. 4.1). Not in the
   // paper.
   float eye_height_ratio = 0.936f;
