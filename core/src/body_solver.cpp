@@ -232,33 +232,21 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
   thigh_m_ = glm::length(rest_offsets_ls_[index_of(Joint::left_lower_leg)]);
   shank_m_ = glm::length(rest_offsets_ls_[index_of(Joint::left_foot)]);
 
-  last_hmd_ = standing.hmd;
-  last_left_ = standing.left_controller;
-  last_right_ = standing.right_controller;
-  prev_hmd_position_ws_ = standing.hmd.position_ws;
-  last_valid_mask_ = standing.valid_mask;
-
-  const glm::vec3 forward = standing.hmd.orientation_ws * glm::vec3(0.f, 0.f, -1.f);
-  const glm::vec3 up = standing.hmd.orientation_ws * kUp;
-  const glm::vec3 heading = flat(forward - up * forward.y);
-  body_heading_ws_ = glm::dot(heading, heading) > 1e-8f ? heading / glm::length(heading)
-                                                        : glm::vec3(0.f, 0.f, -1.f);
-
-  hips_heading_ws_ = body_heading_ws_;
-  turn_heading_ws_ = body_heading_ws_;
+  tracking_.reset(standing, params.grip_to_wrist_m);
+  hips_heading_ws_ = body_heading_ws();
+  turn_heading_ws_ = body_heading_ws();
   stance_half_width_m_ = params.stance_width_m > 0.f
                              ? 0.5f * params.stance_width_m
                              : std::fabs(rest_offsets_ls_[index_of(Joint::left_upper_leg)].x);
   // Feet under the hips, planted, facing the body's heading.
   const glm::quat head_rot = standing.hmd.orientation_ws * kYawPi;
   const glm::vec3 head_ws = standing.hmd.position_ws - head_rot * eye_offset_head_ls_;
-  hips_ws_ = {head_ws.x, ground + rest_offsets_ls_[index_of(Joint::hips)].y, head_ws.z};
-  hips_velocity_ws_ = glm::vec3(0.f);
+  trunk_.reset({head_ws.x, ground + rest_offsets_ls_[index_of(Joint::hips)].y, head_ws.z});
   for (int f = 0; f < 2; ++f) {
     FootRuntime& foot = feet_[f];
     foot.position_ws = neutral_foot_ws(static_cast<Foot>(f));
     foot.target_ws = foot.position_ws;
-    foot.heading_ws = body_heading_ws_;
+    foot.heading_ws = body_heading_ws();
   }
   if (params.gait_mode == GaitMode::match) {
     const std::array<glm::vec3, 2> ankles = {feet_[0].position_ws + kUp * ankle_above_sole_m(0),
@@ -279,8 +267,8 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
 glm::vec3 BodySolver::neutral_foot_ws(Foot foot) const {
   const float side = foot == Foot::left ? stance_half_width_m_ : -stance_half_width_m_;
   // The avatar's left (+X) in world space is the heading turned a quarter clockwise from above.
-  const glm::vec3 left_ws{body_heading_ws_.z, 0.f, -body_heading_ws_.x};
-  glm::vec3 p = hips_ws_ + left_ws * side;
+  const glm::vec3 left_ws{body_heading_ws().z, 0.f, -body_heading_ws().x};
+  glm::vec3 p = trunk_.hips_ws() + left_ws * side;
   p.y = ground_y_m_;
   return p;
 }
@@ -303,7 +291,7 @@ void BodySolver::start_step(Foot which, const glm::vec3& target_in, SolveOutput&
   target.y = ground_y_m_;
   if (params_.max_step_length_m > 0.f && params_.gait_step_duration_s <= 0.f) {
     // [embody] keep the target within reach of the hips.
-    const glm::vec3 hips_ground{hips_ws_.x, ground_y_m_, hips_ws_.z};
+    const glm::vec3 hips_ground{trunk_.hips_ws().x, ground_y_m_, trunk_.hips_ws().z};
     const glm::vec3 d = target - hips_ground;
     const float length = glm::length(d);
     if (length > params_.max_step_length_m) {
@@ -376,8 +364,9 @@ void BodySolver::advance_feet(float dt_s, SolveOutput& out) {
       const float modifier =
           params_.gait_step_duration_s > 0.f
               ? foot.speed_modifier  // [embody] 1 / the step's duration, set at its start
-              : step_speed_modifier(foot.speed_modifier, hmd_speed_mps_, params_.step_length_factor,
-                                    params_.hmd_speed_factor, params_.max_step_duration_s);
+              : step_speed_modifier(foot.speed_modifier, tracking_.frame().hmd_speed_mps,
+                                    params_.step_length_factor, params_.hmd_speed_factor,
+                                    params_.max_step_duration_s);
       foot.t += dt_s * modifier;
       foot.elapsed_s += dt_s;
       // §2.4 rule 2: land no later than max_step_duration_s (the tolerance absorbs float sums).
@@ -400,14 +389,14 @@ void BodySolver::advance_feet(float dt_s, SolveOutput& out) {
       if (foot.elapsed_s >= params_.reset_duration_s - 1e-4f) {
         // Lines 3-5: control back, rotation to neutral, target = where the foot is.
         foot.position_ws = foot.target_ws;
-        foot.heading_ws = body_heading_ws_;
+        foot.heading_ws = body_heading_ws();
         foot.t = 1.f;
         foot.state = FootState::planted;
         push_event(out, which, StepEventKind::reset_ended, foot.position_ws, foot.target_ws);
       } else {
         foot.t = foot.elapsed_s / params_.reset_duration_s;
         foot.position_ws = glm::mix(foot.start_ws, foot.target_ws, smoothstep01(foot.t));
-        foot.heading_ws = mix_headings(foot.start_heading_ws, body_heading_ws_, foot.t);
+        foot.heading_ws = mix_headings(foot.start_heading_ws, body_heading_ws(), foot.t);
       }
     }
   }
@@ -426,82 +415,20 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   out.event_count = 0;
   out.ik_unreachable_mask = 0;
 
-  // --- Tracking: hold the last pose of a device that is not tracked. --------------------------
-  const std::uint8_t mask = input.valid_mask;
-  const bool lost = (last_valid_mask_ & ~mask) != 0;
-  last_valid_mask_ = mask;
-  if (mask & kHmdValid) {
-    last_hmd_ = input.hmd;
-  }
-  if (mask & kLeftValid) {
-    last_left_ = input.left_controller;
-  }
-  if (mask & kRightValid) {
-    last_right_ = input.right_controller;
-  }
-  const Pose& hmd = last_hmd_;
-  // The wrists behind the controllers' grips (held poses when a controller is not tracked), once
-  // per tick for the hunch, the hand swing and the arms.
-  const glm::vec3 wrist_ws[2] = {
-      last_left_.position_ws +
-          last_left_.orientation_ws * glm::vec3(0.f, 0.f, params_.grip_to_wrist_m),
-      last_right_.position_ws +
-          last_right_.orientation_ws * glm::vec3(0.f, 0.f, params_.grip_to_wrist_m)};
+  // --- Tracking filter: held poses, wrists, HMD speed and heading. -----------------------------
+  const TrackedFrame& frame = tracking_.update(params_, dt_s, input);
+  const std::uint8_t mask = frame.valid_mask;
+  const bool lost = frame.lost;
+  const Pose& hmd = frame.hmd;
+  const std::array<glm::vec3, 2>& wrist_ws = frame.wrist_ws;
 
-  // §2.4.1: HMD speed = |current - previous| / dt, optionally horizontal and low-passed (§3.3).
-  glm::vec3 hmd_delta = hmd.position_ws - prev_hmd_position_ws_;
-  if (params_.hmd_speed_horizontal) {
-    hmd_delta.y = 0.f;
-  }
-  prev_hmd_position_ws_ = hmd.position_ws;
-  const float raw_speed = (mask & kHmdValid) ? glm::length(hmd_delta) / dt_s : 0.f;
-  {
-    // [embody] the filtered horizontal velocity (hinge fade, gait prediction).
-    const glm::vec3 raw_velocity = (mask & kHmdValid) ? flat(hmd_delta) / dt_s : glm::vec3(0.f);
-    hmd_velocity_ws_ +=
-        (raw_velocity - hmd_velocity_ws_) * (dt_s / (params_.hmd_speed_filter_tau_s + dt_s));
-  }
-  if (params_.hmd_speed_filter_tau_s > 0.f) {
-    hmd_speed_mps_ +=
-        (raw_speed - hmd_speed_mps_) * (dt_s / (params_.hmd_speed_filter_tau_s + dt_s));
-  } else {
-    hmd_speed_mps_ = raw_speed;
-  }
-
-  if (params_.gait_bob_min_m > 0.f || params_.gait_phase_lock) {
+  if (params_.gait_bob_min_m > 0.f) {
     // [embody] Head bob: a minimum of the HMD height after a real fall is a gait event.
     const float y = hmd.position_ws.y;
     const float vy = first_step_ ? 0.f : (y - bob_prev_y_) / dt_s;
     bob_prev_y_ = y;
     const float previous = bob_velocity_;
     bob_velocity_ += (vy - bob_velocity_) * (dt_s / (0.05f + dt_s));
-    if (params_.gait_phase_lock) {
-      // [embody] Phase lock: a peak-and-trough detector with hysteresis on the HMD height. A
-      // peak counts once the height has fallen gait_bob_hysteresis_m below it, so wiggles
-      // smaller than that are ignored and the peak's own time is known exactly (its age).
-      lock_since_max_s_ += dt_s;
-      // The walking line: the HMD's path low-passed; the head sways off it towards the foot
-      // that is planted.
-      const glm::vec3 horizontal = flat(hmd.position_ws);
-      lock_sway_centre_ws_ =
-          first_step_ ? horizontal
-                      : lock_sway_centre_ws_ + (horizontal - lock_sway_centre_ws_) *
-                                                   (dt_s / (params_.gait_sway_tau_s + dt_s));
-      lock_max_interval_s_ = 0.f;
-      const ExtremeDetector::Confirmed peak =
-          lock_bob_.update(y, dt_s, params_.gait_bob_hysteresis_m);
-      // A second bump within a step (a nod at heel strike) is not a peak of its own.
-      if (peak.found && peak.maximum &&
-          glm::length(hmd_velocity_ws_) >= params_.gait_lock_min_speed_mps &&
-          lock_since_max_s_ - peak.age_s > 0.7f * lock_period_s_) {
-        lock_max_interval_s_ = lock_since_max_s_ - peak.age_s;
-        lock_since_max_s_ = peak.age_s;
-        // At the peak one leg is upright under the body: the head leans out over it.
-        // Left of the direction of travel (the low-pass lags along it, not across it).
-        const glm::vec3 left_ws{hmd_velocity_ws_.z, 0.f, -hmd_velocity_ws_.x};
-        lock_sway_left_ = glm::dot(horizontal - lock_sway_centre_ws_, left_ws) > 0.f;
-      }
-    }
     bob_since_min_s_ += dt_s;
     bob_peak_y_ = std::max(bob_peak_y_, y);
     if (bob_pending_s_ >= 0.f) {
@@ -511,7 +438,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
       }
     }
     if (previous < 0.f && bob_velocity_ >= 0.f && bob_since_min_s_ > 0.3f &&
-        bob_peak_y_ - y >= params_.gait_bob_min_m && glm::length(hmd_velocity_ws_) > 0.25f) {
+        bob_peak_y_ - y >= params_.gait_bob_min_m && glm::length(hmd_velocity_ws()) > 0.25f) {
       bob_pending_s_ = params_.gait_bob_delay_s;
       bob_period_s_ = std::min(bob_since_min_s_, 0.8f);
       bob_since_min_s_ = 0.f;
@@ -519,14 +446,6 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     }
   }
 
-  // Heading of the body: the HMD's forward on the ground; looking straight up or down, the HMD's
-  // up vector gives it (forward - up * forward.y stays horizontal-ish in every case).
-  const glm::vec3 hmd_forward = hmd.orientation_ws * glm::vec3(0.f, 0.f, -1.f);
-  const glm::vec3 hmd_up = hmd.orientation_ws * kUp;
-  const glm::vec3 heading = flat(hmd_forward - hmd_up * hmd_forward.y);
-  if (glm::dot(heading, heading) > 1e-8f) {
-    body_heading_ws_ = heading / glm::length(heading);
-  }
   if (phase_lock_enabled()) {
     lock_since_event_s_ += dt_s;
     lock_next_lift_s_ -= dt_s;
@@ -558,119 +477,39 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
 
   // --- Upper body: head on the HMD, neck below it, hips on a spring-damper (§2). ----------------
   SolverParams const& p = params_;
-  turn_heading_ws_ = p.turn_heading_tau_s > 0.f ? mix_headings(turn_heading_ws_, body_heading_ws_,
+  turn_heading_ws_ = p.turn_heading_tau_s > 0.f ? mix_headings(turn_heading_ws_, body_heading_ws(),
                                                                dt_s / (p.turn_heading_tau_s + dt_s))
-                                                : body_heading_ws_;
+                                                : body_heading_ws();
   if (matching) {
     hips_heading_ws_ = match_out_.pelvis_forward_ws;  // [match] the captured pelvis' heading
   } else if (p.hips_yaw_feet_weight > 0.f) {
     // [embody] trunk twist: the pelvis turns part-way between the feet and the head.
     const glm::vec3 feet_heading = mix_headings(feet_[0].heading_ws, feet_[1].heading_ws, 0.5f);
-    const glm::vec3 h = glm::dot(feet_heading, body_heading_ws_) > -0.5f
-                            ? mix_headings(body_heading_ws_, feet_heading, p.hips_yaw_feet_weight)
-                            : body_heading_ws_;
+    const glm::vec3 h = glm::dot(feet_heading, body_heading_ws()) > -0.5f
+                            ? mix_headings(body_heading_ws(), feet_heading, p.hips_yaw_feet_weight)
+                            : body_heading_ws();
     hips_heading_ws_ = h;
   } else {
-    hips_heading_ws_ = body_heading_ws_;
+    hips_heading_ws_ = body_heading_ws();
   }
   const glm::quat body_rot = heading_rotation(hips_heading_ws_);
-  const glm::quat head_rot = hmd.orientation_ws * kYawPi;
-  const glm::vec3 head_ws = hmd.position_ws - head_rot * eye_offset_head_ls_;
-  // Neck half-way between the body's heading and the head (normalised lerp on the short arc).
-  const glm::quat head_near = glm::dot(body_rot, head_rot) < 0.f ? -head_rot : head_rot;
-  const glm::quat neck_rot = glm::normalize(body_rot + head_near);
-  const glm::vec3 neck_ws = head_ws - neck_rot * rest_offsets_ls_[index_of(Joint::head)];
-  const float trunk_m =
-      rest_offsets_ls_[index_of(Joint::spine)].y + rest_offsets_ls_[index_of(Joint::chest)].y +
-      rest_offsets_ls_[index_of(Joint::upper_chest)].y + rest_offsets_ls_[index_of(Joint::neck)].y;
-  glm::vec3 lean{0.f};
-  if (p.hip_hinge_max_m > 0.f) {
-    // [embody] Hip hinge: the hips stay over the feet while the head leans out to the limit.
-    lean = flat(cop_ws - neck_ws);
-    const float l = glm::length(lean);
-    if (l > p.hip_hinge_max_m) {
-      lean *= p.hip_hinge_max_m / l;
-    }
-    if (p.hinge_fade_speed_mps > 0.f) {
-      // [embody] walking: the pelvis rides under the head, not back over the lagging feet.
-      lean *= 1.f - smoothstep01(glm::length(hmd_velocity_ws_) / p.hinge_fade_speed_mps);
-    }
-  }
-  const glm::vec3 body_forward = body_rot * glm::vec3(0.f, 0.f, 1.f);
-  // The pelvis sits at most this share of the trunk's length behind or beside the neck: the trunk
-  // stays at least 45° from horizontal (a deep crouch may raise it, below).
-  float lean_cap_share = 0.7f;
-  if (p.crouch_pelvis_share > 0.f) {
-    // [embody] Crouch and bend: beyond a dead zone (head bob, nodding), the pelvis follows the
-    // head down by a share of its drop (the knees bend) and the trunk flexes at the hips for the
-    // rest, which puts the pelvis behind the head.
-    const float drop = std::max(
-        0.f, standing_eye_height_m_ - (hmd.position_ws.y - ground_y_m_) - p.crouch_dead_zone_m);
-    float pelvis_drop = p.crouch_pelvis_share * drop;
-    if (p.crouch_pelvis_max_drop_share > 0.f) {
-      // [embody] The knees fold only so far: the pelvis' share saturates, the hinge takes the rest.
-      const float max_drop =
-          p.crouch_pelvis_max_drop_share * rest_offsets_ls_[index_of(Joint::hips)].y;
-      // x m / (m + x): slope 1 at the top, never past m; no libm (the tick stays bit-exact).
-      pelvis_drop = pelvis_drop * max_drop / (max_drop + pelvis_drop);
-    }
-    const float vertical = std::max(trunk_m - (drop - pelvis_drop), 0.3f * trunk_m);
-    const float crouch_lean_m = std::sqrt(trunk_m * trunk_m - vertical * vertical);
-    lean -= body_forward * crouch_lean_m;
-    // [embody] Reaching far down the trunk bends over further than any other lean may take it.
-    lean_cap_share =
-        std::max(lean_cap_share, std::min(crouch_lean_m / trunk_m, p.crouch_max_lean_share));
-  }
-  if (p.hunch_from_hands_gain > 0.f) {
-    // [embody] Hunch: hands hanging behind the eyes mean the trunk leans forward.
-    const float shoulder_y = neck_ws.y - 0.5f * rest_offsets_ls_[index_of(Joint::head)].y;
-    float sum = 0.f;
-    int count = 0;
-    for (int side = 0; side < 2; ++side) {
-      if ((mask & (side == 0 ? kLeftValid : kRightValid)) == 0) {
-        continue;
-      }
-      const glm::vec3& wrist = wrist_ws[side];
-      if (wrist.y < shoulder_y) {
-        sum += glm::dot(flat(hmd.position_ws - wrist), body_forward);
-        ++count;
-      }
-    }
-    const float excess =
-        count > 0 ? std::max(0.f, sum / float(count) - eye_offset_head_ls_.z) : 0.f;
-    const float hunch_target = p.hunch_from_hands_gain * excess;
-    hunch_m_ = first_step_ && p.settle_on_first_tick
-                   ? hunch_target
-                   : hunch_m_ + (hunch_target - hunch_m_) * (dt_s / (p.hunch_filter_tau_s + dt_s));
-    lean -= body_forward * hunch_m_;
-  }
-  if (p.crouch_hips_back_factor > 0.f) {
-    // [embody] Crouch: the hips move back as the head drops below standing height.
-    const float drop = std::max(0.f, standing_eye_height_m_ - (hmd.position_ws.y - ground_y_m_));
-    lean -= (body_rot * glm::vec3(0.f, 0.f, 1.f)) * (drop * p.crouch_hips_back_factor);
-  }
-  const float lean_m = glm::length(lean);
-  if (lean_m > lean_cap_share * trunk_m) {
-    lean *= lean_cap_share * trunk_m / lean_m;
-  }
-  glm::vec3 hips_target =
-      neck_ws + lean -
-      kUp *
-          (std::sqrt(std::max(trunk_m * trunk_m - glm::dot(lean, lean), 0.f)) + p.knee_bend_drop_m);
-  if (p.leg_reach_drop_max_m > 0.f) {
-    // [embody] Drop the pelvis (up to the limit) so that both legs reach their feet.
-    hips_target.y -= std::min(leg_reach_drop_m(hips_target, body_rot), p.leg_reach_drop_max_m);
-  }
+  const TrunkBody trunk_body{rest_offsets_ls_, eye_offset_head_ls_, standing_eye_height_m_,
+                             ground_y_m_};
+  const TrunkPose trunk = trunk_.place(p, trunk_body, dt_s, frame, body_rot, first_step_);
+  const glm::vec3& head_ws = trunk.head_ws;
+  const glm::quat& head_rot = trunk.head_rot;
+  const glm::vec3& neck_ws = trunk.neck_ws;
+  const glm::quat& neck_rot = trunk.neck_rot;
+  const float trunk_m = trunk.trunk_m;
   if (matching) {
     // [match] The pelvis where the matched frame has it: its hip joints' midpoint on the target.
     const glm::vec3 mid_hips_ls = 0.5f * (rest_offsets_ls_[index_of(Joint::left_upper_leg)] +
                                           rest_offsets_ls_[index_of(Joint::right_upper_leg)]);
-    hips_ws_ = match_out_.pelvis_ws - body_rot * mid_hips_ls;
-    hips_velocity_ws_ = glm::vec3(0.f);
-  } else if (first_step_) {
-    hips_ws_ = hips_target;
-    hips_velocity_ws_ = glm::vec3(0.f);
-    if (p.settle_on_first_tick) {
+    trunk_.set_hips(match_out_.pelvis_ws - body_rot * mid_hips_ls, trunk.hips_target_ws);
+  } else {
+    trunk_.follow(p, dt_s, trunk.hips_target_ws, first_step_);
+    if (first_step_ && p.settle_on_first_tick) {
+      // [embody] The planted feet start under the pelvis where this tick puts it.
       for (int f = 0; f < 2; ++f) {
         FootRuntime& foot = feet_[f];
         if (foot.state == FootState::planted) {
@@ -679,31 +518,14 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
         }
       }
     }
-  } else {
-    // Implicit Euler of x'' = k (target - x) - c (x' - f target'): unconditionally stable for
-    // any dt. f = 0 is the paper's spring; f > 0 [embody] removes the lag behind a moving target.
-    const float k = p.trunk_stiffness;
-    const float c = p.trunk_damping;
-    glm::vec3 target_velocity =
-        (p.trunk_velocity_feedforward / dt_s) * (hips_target - prev_hips_target_ws_);
-    target_velocity.y *= p.trunk_feedforward_vertical_share;
-    hips_velocity_ws_ =
-        (hips_velocity_ws_ + (dt_s * k) * (hips_target - hips_ws_) + (dt_s * c) * target_velocity) /
-        (1.f + dt_s * c + dt_s * dt_s * k);
-    hips_ws_ += dt_s * hips_velocity_ws_;
-    const glm::vec3 lag = hips_ws_ - hips_target;
-    const float lag_m = glm::length(lag);
-    if (lag_m > p.trunk_max_lag_m) {
-      hips_ws_ = hips_target + lag * (p.trunk_max_lag_m / lag_m);
-    }
   }
-  prev_hips_target_ws_ = hips_target;
+  const glm::vec3& hips_ws = trunk_.hips_ws();
 
   // --- Pose every joint (world space). -----------------------------------------------------------
   auto& w = out.world;
-  w[index_of(Joint::hips)] = {hips_ws_, body_rot};
-  const glm::vec3 trunk_axis = safe_normalize(neck_ws - hips_ws_, kUp);
-  const float trunk_scale = glm::length(neck_ws - hips_ws_) / trunk_m;
+  w[index_of(Joint::hips)] = {hips_ws, body_rot};
+  const glm::vec3 trunk_axis = safe_normalize(neck_ws - hips_ws, kUp);
+  const float trunk_scale = glm::length(neck_ws - hips_ws) / trunk_m;
   const glm::quat trunk_rot =
       rotation_from_axes(RestFrame::trunk, trunk_axis, body_rot * glm::vec3(1.f, 0.f, 0.f));
   // [embody] With the trunk twist the pelvis turns part-way to the feet, but the shoulders keep
@@ -716,15 +538,15 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     // its half-angle quaternion turned from +Y onto the trunk's axis: a twist, with no second
     // frame from axes.
     const glm::vec3& h = hips_heading_ws_;
-    const glm::vec3& b = body_heading_ws_;
+    const glm::vec3& b = body_heading_ws();
     const glm::quat yaw = yaw_rotation(h.x * b.x + h.z * b.z, h.z * b.x - h.x * b.z);
     upper_rot = glm::quat(yaw.w, trunk_axis * yaw.y) * trunk_rot;
   }
   // Twisted, the elbows' pole is set in the chest's frame: its forward and left on the ground.
-  const glm::vec3& chest_forward_ws = body_heading_ws_;
+  const glm::vec3& chest_forward_ws = body_heading_ws();
   const glm::vec3 chest_left_ws{chest_forward_ws.z, 0.f, -chest_forward_ws.x};
   {
-    glm::vec3 at = hips_ws_;
+    glm::vec3 at = hips_ws;
     for (Joint j : {Joint::spine, Joint::chest, Joint::upper_chest, Joint::neck}) {
       at += trunk_rot * (rest_offsets_ls_[index_of(j)] * trunk_scale);
       w[index_of(j)] = {at, j == Joint::upper_chest ? upper_rot : trunk_rot};
@@ -741,7 +563,7 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     const int shoulder =
         side == 0 ? index_of(Joint::left_shoulder) : index_of(Joint::right_shoulder);
     const bool tracked = (mask & (side == 0 ? kLeftValid : kRightValid)) != 0;
-    const Pose& controller = side == 0 ? last_left_ : last_right_;
+    const Pose& controller = side == 0 ? frame.left : frame.right;
     w[shoulder] = {upper_chest_ws + upper_rot * rest_offsets_ls_[shoulder], upper_rot};
     const glm::vec3 upper_arm_ws =
         w[shoulder].position + upper_rot * rest_offsets_ls_[shoulder + 1];
@@ -800,24 +622,8 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
         side == 0 ? index_of(Joint::left_upper_leg) : index_of(Joint::right_upper_leg);
     const FootRuntime& foot = feet_[side];
     const glm::quat foot_rot = heading_rotation(foot.heading_ws);
-    const glm::vec3 hip_ws = hip_joint_ws(side, hips_ws_, body_rot);
+    const glm::vec3 hip_ws = hip_joint_ws(side, hips_ws, body_rot);
     glm::vec3 ankle_target = foot.position_ws + kUp * ankle_above_sole_m(side);
-    glm::vec3 toe_planted{0.f};
-    bool heel_up = false;
-    if (p.heel_off_max_m > 0.f && foot.state == FootState::planted) {
-      toe_planted = ankle_target + foot_rot * rest_offsets_ls_[upper_leg + 3];
-      // [embody] Heel-off: lift the heel about the planted toes rather than drag the foot.
-      const float reach = 0.999f * (thigh_m_ + shank_m_);
-      const glm::vec3 d = flat(hip_ws - ankle_target);
-      const float h2 = glm::dot(d, d);
-      if (h2 < reach * reach) {
-        const float lowest = hip_ws.y - std::sqrt(reach * reach - h2);
-        if (lowest > ankle_target.y) {
-          ankle_target.y += std::min(lowest - ankle_target.y, p.heel_off_max_m);
-          heel_up = true;
-        }
-      }
-    }
     glm::vec3 pole = foot_rot * glm::vec3(0.f, 0.f, 1.f) + body_rot * glm::vec3(0.f, 0.f, 1.f);
     if (matching) {
       // [match] The knee bends towards the captured knee (the fixed pole only breaks a tie).
@@ -843,31 +649,17 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
     w[upper_leg] = {hip_ws, rotation_from_axes(RestFrame::leg, thigh_dir, bend)};
     w[upper_leg + 1] = {ik.mid_ws, rotation_from_axes(RestFrame::leg, shank_dir, bend)};
     w[upper_leg + 2] = {ik.end_ws, foot_rot};
-    if (heel_up) {
-      // The foot pitches about the toes: its rotation takes the rest ankle->toe to the new one.
-      const glm::vec3 rest_toe = foot_rot * rest_offsets_ls_[upper_leg + 3];
-      const glm::vec3 now_toe = toe_planted - ik.end_ws;
-      const glm::quat pitch =
-          glm::rotation(safe_normalize(rest_toe, -kUp), safe_normalize(now_toe, rest_toe));
-      const glm::quat pitched = glm::normalize(pitch * foot_rot);
-      w[upper_leg + 2].rotation = pitched;
-      w[upper_leg + 3] = {toe_planted, pitched};
-    } else {
-      w[upper_leg + 3] = {ik.end_ws + foot_rot * rest_offsets_ls_[upper_leg + 3], foot_rot};
-    }
+    w[upper_leg + 3] = {ik.end_ws + foot_rot * rest_offsets_ls_[upper_leg + 3], foot_rot};
   }
 
   // --- Balance (§2.1-2.3, Algorithms 1-3). -------------------------------------------------------
   compute_com(out);
-  // COM velocity (for the extrapolated-COM switch); zero on the first tick after calibration.
-  com_velocity_ws_ = first_step_ ? glm::vec3(0.f) : (out.com_ws - prev_com_ws_) / dt_s;
-  prev_com_ws_ = out.com_ws;
   first_step_ = false;
   out.cop_ws = cop_ws;
   evaluate_balance(out);
 
   // --- Outputs. ----------------------------------------------------------------------------------
-  out.hmd_speed_mps = hmd_speed_mps_;
+  out.hmd_speed_mps = tracking_.frame().hmd_speed_mps;
   out.ground_y_m = ground_y_m_;
   for (int f = 0; f < 2; ++f) {
     const FootRuntime& foot = feet_[f];
@@ -899,20 +691,6 @@ float BodySolver::ankle_above_sole_m(int side) const {
   // The toes' rest offset below the ankle is 0.7 of the ankle's height (the toes sit 0.3 up).
   const int toes = side == 0 ? index_of(Joint::left_toes) : index_of(Joint::right_toes);
   return -rest_offsets_ls_[toes].y / 0.7f;
-}
-
-float BodySolver::leg_reach_drop_m(const glm::vec3& hips_ws, const glm::quat& hips_rot) const {
-  const float reach = 0.995f * (thigh_m_ + shank_m_);
-  float drop = 0.f;
-  for (int side = 0; side < 2; ++side) {
-    const glm::vec3 hip_ws = hip_joint_ws(side, hips_ws, hips_rot);
-    const float ankle_y = feet_[side].position_ws.y + ankle_above_sole_m(side);
-    const glm::vec3 d = flat(hip_ws - feet_[side].position_ws);
-    const float horizontal2 = glm::dot(d, d);
-    const float highest = ankle_y + std::sqrt(std::max(reach * reach - horizontal2, 0.f));
-    drop = std::max(drop, hip_ws.y - highest);
-  }
-  return drop;
 }
 
 void BodySolver::compute_com(SolveOutput& out) const {
@@ -956,9 +734,9 @@ void BodySolver::compute_com(SolveOutput& out) const {
 glm::vec3 BodySolver::gait_landing_target(int foot, float landing_in_s) const {
   // Beside where the pelvis will be when the foot lands, plus the lead: the foot stays planted
   // while the body passes over it, so it lands ahead by half the distance covered meanwhile.
-  const glm::vec3 root{hips_ws_.x, ground_y_m_, hips_ws_.z};
-  const glm::vec3 left_ws{body_heading_ws_.z, 0.f, -body_heading_ws_.x};
-  const glm::vec3 velocity = flat(hmd_velocity_ws_);
+  const glm::vec3 root{trunk_.hips_ws().x, ground_y_m_, trunk_.hips_ws().z};
+  const glm::vec3 left_ws{body_heading_ws().z, 0.f, -body_heading_ws().x};
+  const glm::vec3 velocity = flat(hmd_velocity_ws());
   const glm::vec3 landing_root = root + velocity * landing_in_s;
   glm::vec3 target = landing_root +
                      left_ws * (foot == 0 ? stance_half_width_m_ : -stance_half_width_m_) +
@@ -978,7 +756,7 @@ void BodySolver::track_hand_swing(float dt_s, const glm::vec3& left_wrist_ws,
   // [embody] Hand-swing gait phase: the extremes of the hands' fore-aft separation, found with
   // the same hysteresis detector as the head-bob peaks.
   const SolverParams& p = params_;
-  const float separation = glm::dot(flat(left_wrist_ws - right_wrist_ws), body_heading_ws_);
+  const float separation = glm::dot(flat(left_wrist_ws - right_wrist_ws), body_heading_ws());
   hand_centre_m_ = first_step_ ? separation
                                : hand_centre_m_ + (separation - hand_centre_m_) *
                                                       (dt_s / (p.gait_hand_centre_tau_s + dt_s));
@@ -990,7 +768,7 @@ void BodySolver::track_hand_swing(float dt_s, const glm::vec3& left_wrist_ws,
   }
   const float interval = hand_since_extreme_s_ - extreme.age_s;
   if (std::fabs(extreme.value - hand_previous_m_) >= p.gait_hand_swing_min_m &&
-      glm::length(hmd_velocity_ws_) >= p.gait_lock_min_speed_mps) {
+      glm::length(hmd_velocity_ws()) >= p.gait_lock_min_speed_mps) {
     // The left hand forward (a maximum): the right leg is forward, its foot landing.
     hand_event_interval_s_ = std::max(interval, 1e-3f);
     hand_event_foot_ = extreme.maximum ? 1 : 0;
@@ -1034,8 +812,8 @@ void BodySolver::hand_swing_event() {
   follow_step_period(hand_event_interval_s_);
   const float swing = p.gait_swing_share * lock_period_s_;
   // Walking backwards the foot forward of the body is the trailing one: the other one lands.
-  const glm::vec3 travel = flat(hmd_velocity_ws_);
-  const bool backwards = glm::dot(travel, body_heading_ws_) < 0.f;
+  const glm::vec3 travel = flat(hmd_velocity_ws());
+  const bool backwards = glm::dot(travel, body_heading_ws()) < 0.f;
   const int landing = backwards ? 1 - hand_event_foot_ : hand_event_foot_;
   // When the foot should land, from now: negative when the extreme was confirmed after that
   // (the schedule keeps the true beat; a foot still in the air lands as soon as it can).
@@ -1097,13 +875,13 @@ void BodySolver::follow_step_period(float interval_s) {
 }
 
 bool BodySolver::phase_lock_enabled() const {
-  return params_.gait_phase_lock || params_.gait_hand_swing_min_m > 0.f;
+  return params_.gait_hand_swing_min_m > 0.f;
 }
 
 bool BodySolver::lock_is_on() const {
   const SolverParams& p = params_;
   return lock_since_event_s_ < p.gait_lock_timeout_periods * lock_period_s_ &&
-         glm::length(hmd_velocity_ws_) >= p.gait_lock_min_speed_mps &&
+         glm::length(hmd_velocity_ws()) >= p.gait_lock_min_speed_mps &&
          (p.gait_lock_tolerance <= 0.f || lock_regular_peaks_ >= 2);
 }
 
@@ -1112,48 +890,6 @@ BodySolver::GaitLock BodySolver::phase_locked_gait(SolveOutput& out) {
   const float swing_s = p.gait_swing_share * lock_period_s_;
   if (hand_event_interval_s_ > 0.f) {
     hand_swing_event();
-  } else if (lock_max_interval_s_ > 0.f &&
-             (p.gait_hand_swing_min_m <= 0.f ||
-              hand_since_extreme_s_ >= p.gait_lock_timeout_periods * lock_period_s_)) {
-    lock_since_event_s_ = lock_since_max_s_;
-    // A maximum: the period follows the time between maxima (half-way, against one odd step).
-    // Regular peaks are a gait; irregular ones (a head that nods at heel strike, looking round)
-    // are not trusted until they settle.
-    const bool regular =
-        std::fabs(lock_max_interval_s_ - lock_period_s_) <= p.gait_lock_tolerance * lock_period_s_;
-    lock_regular_peaks_ = regular ? std::uint8_t(std::min(lock_regular_peaks_ + 1, 255)) : 0;
-    follow_step_period(lock_max_interval_s_);
-    const float swing = p.gait_swing_share * lock_period_s_;
-    // The swinging foot is half-way: it lands half a swing after the true maximum. Which foot
-    // swings is told by the sway (the other one is planted under the head); with
-    // gait_sway_tau_s = 0 the solver's own alternation decides.
-    const float land_in = std::max(0.5f * swing - lock_since_max_s_, 0.04f);
-    int swinging = -1;
-    for (int f = 0; f < 2; ++f) {
-      if (feet_[f].state == FootState::stepping) {
-        feet_[f].speed_modifier = std::max(1.f - feet_[f].t, 0.f) / land_in;
-        swinging = f;
-      }
-    }
-    if (p.gait_sway_tau_s > 0.f) {
-      const int expected = lock_sway_left_ ? 1 : 0;  // head over the left foot: the right swings
-      lock_next_foot_ = std::uint8_t(1 - expected);
-      if (swinging < 0 && feet_[1 - expected].state == FootState::planted) {
-        // The expected foot should be in the air already: a short catch-up step.
-        FootRuntime& foot = feet_[expected];
-        start_step(static_cast<Foot>(expected), gait_landing_target(expected, land_in), out);
-        if (foot.state == FootState::stepping) {
-          foot.speed_modifier = 1.f / land_in;
-          foot.target_heading_ws = body_heading_ws_;
-          last_stepped_ = std::uint8_t(expected);
-        }
-      }
-    } else {
-      lock_next_foot_ = std::uint8_t(swinging >= 0 ? 1 - swinging : 1 - last_stepped_);
-    }
-    // The other foot's swing is centred on the next maximum.
-    lock_next_lift_s_ = lock_period_s_ - 0.5f * swing - lock_since_max_s_;
-    lock_scheduled_ = true;
   }
   if (!lock_is_on()) {
     lock_scheduled_ = false;
@@ -1172,7 +908,7 @@ BodySolver::GaitLock BodySolver::phase_locked_gait(SolveOutput& out) {
   FootRuntime& foot = feet_[which];
   if (foot.state == FootState::stepping) {
     foot.speed_modifier = 1.f / swing_s;
-    foot.target_heading_ws = body_heading_ws_;
+    foot.target_heading_ws = body_heading_ws();
   }
   last_stepped_ = std::uint8_t(which);
   // Free-running until the next maximum corrects it: the next lift-off one period later.
@@ -1193,9 +929,9 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
   }
   // Each foot's spot: beside the pelvis on the ground, across the body's heading; where it will
   // be gait_predict_s from now decides whether the foot steps.
-  const glm::vec3 root{hips_ws_.x, ground_y_m_, hips_ws_.z};
-  const glm::vec3 left_ws{body_heading_ws_.z, 0.f, -body_heading_ws_.x};
-  const glm::vec3 velocity = flat(hmd_velocity_ws_);
+  const glm::vec3 root{trunk_.hips_ws().x, ground_y_m_, trunk_.hips_ws().z};
+  const glm::vec3 left_ws{body_heading_ws().z, 0.f, -body_heading_ws().x};
+  const glm::vec3 velocity = flat(hmd_velocity_ws());
   float best_score = 0.f;
   int best = -1;
   float scores[2] = {0.f, 0.f};
@@ -1232,7 +968,7 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
       score = std::max(score, yaw / p.turn_in_place_rad);
     }
     if (reach_rule) {
-      const glm::vec3 hip = hip_joint_ws(f, hips_ws_, hips_rot);
+      const glm::vec3 hip = hip_joint_ws(f, trunk_.hips_ws(), hips_rot);
       const glm::vec3 ankle = feet_[f].position_ws + kUp * ankle_above_sole_m(f);
       const float beyond = glm::length(ankle - hip) - (thigh_m_ + shank_m_);
       if (beyond > p.gait_unreachable_step_m) {
@@ -1277,9 +1013,9 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
   FootRuntime& foot = feet_[best];
   if (foot.state == FootState::stepping) {
     foot.speed_modifier = 1.f / duration;
-    foot.target_heading_ws = body_heading_ws_;
+    foot.target_heading_ws = body_heading_ws();
   } else {
-    foot.heading_ws = body_heading_ws_;  // already in place: turn on the spot
+    foot.heading_ws = body_heading_ws();  // already in place: turn on the spot
   }
   last_stepped_ = std::uint8_t(best);
 }
@@ -1287,14 +1023,13 @@ void BodySolver::evaluate_gait(SolveOutput& out) {
 void BodySolver::evaluate_balance(SolveOutput& out) {
   const SolverParams& p = params_;
   const glm::vec3 cop = out.cop_ws;
-  // [embody] extrapolated COM: look ahead along the COM's horizontal velocity.
-  const glm::vec3 com = out.com_ws + flat(com_velocity_ws_) * p.com_velocity_lookahead_s;
+  const glm::vec3& com = out.com_ws;
   const glm::vec3 q{com.x, ground_y_m_, com.z};
   out.q_ws = q;
   // Algorithm 1 line 1: θ = angle between COP->COM and the inverse of gravity.
   out.theta_rad = angle_from_up(com - cop);
   // Line 2: φ = signed angle from ImF (HMD forward on the ground) to ImD (COP -> Q).
-  const glm::vec3 imf = body_heading_ws_;
+  const glm::vec3 imf = body_heading_ws();
   const glm::vec3 imd = q - cop;
   out.phi_rad = signed_angle_about_up(imf, imd);
   out.imbalanced = out.theta_rad > p.theta_trigger_rad;
@@ -1338,7 +1073,7 @@ void BodySolver::evaluate_balance(SolveOutput& out) {
     if (p.foot_yaw_follows_body) {
       for (auto& foot : feet_) {
         if (foot.state == FootState::stepping) {
-          foot.target_heading_ws = body_heading_ws_;
+          foot.target_heading_ws = body_heading_ws();
         }
       }
     }
@@ -1352,22 +1087,22 @@ void BodySolver::evaluate_balance(SolveOutput& out) {
         glm::length(flat(q - left)) >= glm::length(flat(q - right)) ? Foot::left : Foot::right;
     start_step(far, neutral_foot_ws(far), out);
     if (feet_[int(far)].state == FootState::stepping) {
-      feet_[int(far)].target_heading_ws = body_heading_ws_;
+      feet_[int(far)].target_heading_ws = body_heading_ws();
     }
     return;
   }
   if (p.turn_in_place_rad > 0.f) {
     // [embody] Turn in place: the foot whose heading differs most from the body's steps round.
-    const float dl = std::fabs(signed_angle_about_up(feet_[0].heading_ws, body_heading_ws_));
-    const float dr = std::fabs(signed_angle_about_up(feet_[1].heading_ws, body_heading_ws_));
+    const float dl = std::fabs(signed_angle_about_up(feet_[0].heading_ws, body_heading_ws()));
+    const float dr = std::fabs(signed_angle_about_up(feet_[1].heading_ws, body_heading_ws()));
     if (std::max(dl, dr) > p.turn_in_place_rad) {
       const Foot turn = dl >= dr ? Foot::left : Foot::right;
       start_step(turn, neutral_foot_ws(turn), out);
       FootRuntime& foot = feet_[int(turn)];
       if (foot.state == FootState::stepping) {
-        foot.target_heading_ws = body_heading_ws_;
+        foot.target_heading_ws = body_heading_ws();
       } else {
-        foot.heading_ws = body_heading_ws_;  // already in place: turn on the spot
+        foot.heading_ws = body_heading_ws();  // already in place: turn on the spot
       }
     }
   }
