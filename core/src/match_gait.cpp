@@ -14,6 +14,9 @@ namespace embody::core {
 namespace {
 
 constexpr float kLn2 = 0.69314718f;
+// How fast trust in the match follows the familiarity of what the user does: slow enough that a
+// single odd search does not drop the legs to standing, fast enough to catch a side step.
+constexpr float kTrustHalfLifeS = 0.25f;
 // A best match in the played clip this close ahead of or behind the cursor is the same motion:
 // keep playing rather than jump (a jump of a frame or two is only noise).
 constexpr int kNearFrames = 3;
@@ -59,6 +62,16 @@ MatchPose scaled(const MatchPose& a, float s) {
     r.toe_hs[i] *= s;
   }
   return r;
+}
+
+// How far a match is trusted, from its tracking cost on the database's familiarity scale: 1 at
+// or below familiar_cost, 0 at or above unfamiliar_cost, linear between.
+float familiarity(const MotionDatabase& db, float cost) {
+  if (!std::isfinite(db.unfamiliar_cost) || !(db.unfamiliar_cost > db.familiar_cost)) {
+    return 1.f;  // a database of one group has no scale: every match is trusted
+  }
+  return std::clamp((db.unfamiliar_cost - cost) / (db.unfamiliar_cost - db.familiar_cost), 0.f,
+                    1.f);
 }
 
 }  // namespace
@@ -133,10 +146,16 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
     float query[kMatchFeatureCount];
     history_.features(eye_height_m_, ground_y_m_, ankles_ws_, raw);
     standardise_query(db, raw, query);
+    float projected[kMatchSearchDims];
+    project_query(db, query, projected);
     const int min_left = std::max(1, int(p.match_min_play_s * db.frame_rate_hz));
     MatchResult best[kMatchMaxCandidates];
-    const int found = search_best(db, query, min_left, int(p.match_candidates), best);
+    const int found = search_best(db, projected, min_left, int(p.match_candidates), best,
+                                  std::span<const int>(frames_.data(), std::size_t(count_)));
     ++searches_;
+    if (found > 0) {
+      trust_target_ = familiarity(db, tracking_cost(db, best[0].frame, query));
+    }
     if (found > 0) {
       std::array<int, kMatchMaxCandidates> next{};
       bool changed = found != count_;
@@ -177,8 +196,10 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
                           ? exp_of_nonpositive(-kLn2 * dt_s / p.match_blend_halflife_s)
                           : 0.f;
   offset_ = scaled(offset_, decay);
-  const MatchPose source = source_pose(db);
-  const MatchPose pose = add_scaled(source, offset_, 1.f);
+  trust_ += (trust_target_ - trust_) * (1.f - exp_of_nonpositive(-kLn2 * dt_s / kTrustHalfLifeS));
+  // An unfamiliar motion falls back towards the database's standing pose under the head (the
+  // lower body a still person has), as far as the match is not trusted.
+  const MatchPose pose = mix(db.rest_pose, add_scaled(source_pose(db), offset_, 1.f), trust_);
 
   // Heading space -> world: x along the user's right, z along the heading, scaled to the avatar.
   const glm::vec3 forward = heading_ws_;
@@ -223,7 +244,7 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
                                : 0.f;
   for (std::size_t s = 0; s < 2; ++s) {
     FootLock& foot = feet_[s];
-    const bool contact = source.contact[s] >= 0.5f;
+    const bool contact = pose.contact[s] >= 0.5f;
     glm::vec3 ankle;
     if (foot.locked) {
       const bool drifted = glm::length(flat(foot.lock_ws - target_ws[s])) > p.match_unlock_m;

@@ -1,5 +1,5 @@
-// The motion-matching database: standardisation, bounding boxes and the exact search
-// (docs/motion-matching.md, "Search").
+// The motion-matching database: standardisation, the search space (principal components), the
+// bounding boxes and the exact search (docs/motion-matching.md, "Search").
 #include "embody/core/motion_database.h"
 
 #include <algorithm>
@@ -9,16 +9,23 @@ namespace embody::core {
 namespace {
 
 constexpr int F = kMatchFeatureCount;
+constexpr int D = kMatchSearchDims;
 
-std::size_t box_count(int frames, int box) {
-  return std::size_t((frames + box - 1) / box);
+std::size_t box_count(int positions, int box) {
+  return std::size_t((positions + box - 1) / box);
+}
+
+// Search positions: every kMatchSearchStride-th frame (neighbouring frames of a 60 Hz capture are
+// nearly the same pose; a match anywhere in a stride plays on through the rest of it).
+int position_count(int frames) {
+  return (frames + kMatchSearchStride - 1) / kMatchSearchStride;
 }
 
 // Squared distance from a query to the nearest point of a box: a lower bound of the cost of
 // every frame inside it.
 float box_cost(const float* query, const float* lo, const float* hi) {
   float sum = 0.f;
-  for (int k = 0; k < F; ++k) {
+  for (int k = 0; k < D; ++k) {
     const float below = lo[k] - query[k];
     const float above = query[k] - hi[k];
     const float d = std::max(std::max(below, above), 0.f);
@@ -27,44 +34,56 @@ float box_cost(const float* query, const float* lo, const float* hi) {
   return sum;
 }
 
-void fill_boxes(const std::vector<float>& features, int frames, int box, std::vector<float>& lo,
+void fill_boxes(const std::vector<float>& projected, int frames, int box, std::vector<float>& lo,
                 std::vector<float>& hi) {
-  const std::size_t boxes = box_count(frames, box);
-  lo.assign(boxes * F, std::numeric_limits<float>::infinity());
-  hi.assign(boxes * F, -std::numeric_limits<float>::infinity());
-  for (int i = 0; i < frames; ++i) {
-    const std::size_t b = std::size_t(i / box);
-    for (int k = 0; k < F; ++k) {
-      const float v = features[std::size_t(i) * F + std::size_t(k)];
-      lo[b * F + std::size_t(k)] = std::min(lo[b * F + std::size_t(k)], v);
-      hi[b * F + std::size_t(k)] = std::max(hi[b * F + std::size_t(k)], v);
+  const int positions = position_count(frames);
+  const std::size_t boxes = box_count(positions, box);
+  lo.assign(boxes * D, std::numeric_limits<float>::infinity());
+  hi.assign(boxes * D, -std::numeric_limits<float>::infinity());
+  for (int p = 0; p < positions; ++p) {
+    const std::size_t b = std::size_t(p / box);
+    const std::size_t frame = std::size_t(p) * kMatchSearchStride;
+    for (int k = 0; k < D; ++k) {
+      const float v = projected[frame * D + std::size_t(k)];
+      lo[b * D + std::size_t(k)] = std::min(lo[b * D + std::size_t(k)], v);
+      hi[b * D + std::size_t(k)] = std::max(hi[b * D + std::size_t(k)], v);
     }
   }
 }
 
-// Keeps `best` (count of k) sorted by cost, ties by lower frame: inserts (frame, cost) if it
-// beats the worst kept.
+// (frame, cost) ranks before r: lower cost, ties to the lower frame.
+bool before(int frame, float cost, const MatchResult& r) {
+  return cost < r.cost || (cost == r.cost && frame < r.frame);
+}
+
+// Keeps `best` (count of k) sorted by before(): inserts (frame, cost) if it beats the worst kept
+// and is not kept already (a warm start's frames come round again in the scan).
 void keep_best(MatchResult* best, int& count, int k, int frame, float cost) {
-  if (count == k && !(cost < best[k - 1].cost)) {
+  if (count == k && !before(frame, cost, best[k - 1])) {
     return;
   }
+  for (int i = 0; i < count; ++i) {
+    if (best[i].frame == frame) {
+      return;
+    }
+  }
   int at = count < k ? count++ : k - 1;
-  while (at > 0 && cost < best[at - 1].cost) {
+  while (at > 0 && before(frame, cost, best[at - 1])) {
     best[at] = best[at - 1];
     --at;
   }
   best[at] = MatchResult{frame, cost};
 }
 
-// The costs of the kMatchSmallBox frames of block `block` (blocked layout), each summed over the
-// features in frame_cost's order.
+// The costs of the kMatchSmallBox positions of block `block` (blocked layout), each summed over
+// the search dimensions in search_cost's order (so the same bits).
 void block_costs(const MotionDatabase& db, int block, const float* query,
                  float (&cost)[kMatchSmallBox]) {
-  const float* b = db.features_blocked.data() + std::size_t(block) * F * kMatchSmallBox;
+  const float* b = db.search_blocked.data() + std::size_t(block) * D * kMatchSmallBox;
   for (float& c : cost) {
     c = 0.f;
   }
-  for (int k = 0; k < F; ++k) {
+  for (int k = 0; k < D; ++k) {
     const float q = query[k];
     const float* row = b + k * kMatchSmallBox;
     for (int j = 0; j < kMatchSmallBox; ++j) {
@@ -74,16 +93,86 @@ void block_costs(const MotionDatabase& db, int block, const float* query,
   }
 }
 
+// The eigenvectors of a symmetric F x F matrix (row-major, double), by cyclic Jacobi rotations;
+// returns them as rows of `vectors`, sorted by eigenvalue, largest first, into `values`.
+void symmetric_eigen(std::vector<double> a, std::vector<double>& vectors,
+                     std::vector<double>& values) {
+  std::vector<double> v(F * F, 0.0);
+  for (int i = 0; i < F; ++i) {
+    v[std::size_t(i * F + i)] = 1.0;
+  }
+  const auto at = [](std::vector<double>& m, int r, int c) -> double& {
+    return m[std::size_t(r * F + c)];
+  };
+  for (int sweep = 0; sweep < 100; ++sweep) {
+    double off = 0.0;
+    for (int r = 0; r < F; ++r) {
+      for (int c = r + 1; c < F; ++c) {
+        off += at(a, r, c) * at(a, r, c);
+      }
+    }
+    if (off < 1e-22) {
+      break;
+    }
+    for (int p = 0; p < F; ++p) {
+      for (int q = p + 1; q < F; ++q) {
+        const double apq = at(a, p, q);
+        if (std::abs(apq) < 1e-300) {
+          continue;
+        }
+        // The rotation that zeroes a[p][q] (Golub and Van Loan, "Matrix Computations", 8.5).
+        const double theta = (at(a, q, q) - at(a, p, p)) / (2.0 * apq);
+        const double t =
+            (theta >= 0.0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+        const double c = 1.0 / std::sqrt(t * t + 1.0);
+        const double s = t * c;
+        for (int k = 0; k < F; ++k) {
+          const double akp = at(a, k, p), akq = at(a, k, q);
+          at(a, k, p) = c * akp - s * akq;
+          at(a, k, q) = s * akp + c * akq;
+        }
+        for (int k = 0; k < F; ++k) {
+          const double apk = at(a, p, k), aqk = at(a, q, k);
+          at(a, p, k) = c * apk - s * aqk;
+          at(a, q, k) = s * apk + c * aqk;
+        }
+        for (int k = 0; k < F; ++k) {
+          const double vkp = at(v, k, p), vkq = at(v, k, q);
+          at(v, k, p) = c * vkp - s * vkq;
+          at(v, k, q) = s * vkp + c * vkq;
+        }
+      }
+    }
+  }
+  std::vector<int> order(F);
+  for (int i = 0; i < F; ++i) {
+    order[std::size_t(i)] = i;
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int x, int y) { return at(a, x, x) > at(a, y, y); });
+  vectors.assign(F * F, 0.0);
+  values.assign(F, 0.0);
+  for (int r = 0; r < F; ++r) {
+    const int col = order[std::size_t(r)];
+    values[std::size_t(r)] = at(a, col, col);
+    for (int k = 0; k < F; ++k) {
+      vectors[std::size_t(r * F + k)] = at(v, k, col);  // column `col` of v is an eigenvector
+    }
+  }
+}
+
 }  // namespace
 
 bool valid(const MotionDatabase& db) {
   const auto n = std::size_t(db.frame_count);
-  const std::size_t small = box_count(db.frame_count, kMatchSmallBox) * F;
-  const std::size_t large = box_count(db.frame_count, kMatchLargeBox) * F;
+  const int positions = position_count(db.frame_count);
+  const std::size_t small = box_count(positions, kMatchSmallBox) * D;
+  const std::size_t large = box_count(positions, kMatchLargeBox) * D;
   return db.frame_count > 0 && std::isfinite(db.frame_rate_hz) && db.frame_rate_hz > 0.f &&
-         db.features.size() == n * F &&
-         db.features_blocked.size() ==
-             box_count(db.frame_count, kMatchSmallBox) * F * std::size_t(kMatchSmallBox) &&
+         db.features.size() == n * F && db.projection.size() == std::size_t(D * F) &&
+         db.search_features.size() == n * D &&
+         db.search_blocked.size() ==
+             box_count(positions, kMatchSmallBox) * D * std::size_t(kMatchSmallBox) &&
          db.feature_offset.size() == std::size_t(F) && db.feature_scale.size() == std::size_t(F) &&
          db.poses.size() == n && db.frames_left.size() == n && db.small_min.size() == small &&
          db.small_max.size() == small && db.large_min.size() == large &&
@@ -96,6 +185,27 @@ void standardise_query(const MotionDatabase& db, const float* raw, float* out) {
   }
 }
 
+void project_query(const MotionDatabase& db, const float* standardised, float* out) {
+  for (int r = 0; r < D; ++r) {
+    const float* axis = db.projection.data() + std::size_t(r) * F;
+    float sum = 0.f;
+    for (int k = 0; k < F; ++k) {
+      sum += axis[k] * standardised[k];
+    }
+    out[r] = sum;
+  }
+}
+
+float tracking_cost(const MotionDatabase& db, int frame, const float* query) {
+  const float* f = db.features.data() + std::size_t(frame) * F;
+  float sum = 0.f;
+  for (int k = 0; k < kFeatureFeet; ++k) {
+    const float d = f[k] - query[k];
+    sum += d * d;
+  }
+  return sum;
+}
+
 float frame_cost(const MotionDatabase& db, int frame, const float* query) {
   const float* f = db.features.data() + std::size_t(frame) * F;
   float sum = 0.f;
@@ -106,62 +216,53 @@ float frame_cost(const MotionDatabase& db, int frame, const float* query) {
   return sum;
 }
 
-MatchResult search(const MotionDatabase& db, const float* query, int min_frames_left,
-                   float cost_to_beat) {
-  MatchResult best;
-  best.cost = cost_to_beat;
-  for (int large = 0; large * kMatchLargeBox < db.frame_count; ++large) {
-    const std::size_t lb = std::size_t(large) * F;
-    if (box_cost(query, &db.large_min[lb], &db.large_max[lb]) >= best.cost) {
-      continue;
-    }
-    const int small_end = std::min((large + 1) * kMatchLargeBox, db.frame_count);
-    for (int first = large * kMatchLargeBox; first < small_end; first += kMatchSmallBox) {
-      const std::size_t sb = std::size_t(first / kMatchSmallBox) * F;
-      if (box_cost(query, &db.small_min[sb], &db.small_max[sb]) >= best.cost) {
-        continue;
-      }
-      float cost[kMatchSmallBox];
-      block_costs(db, first / kMatchSmallBox, query, cost);
-      const int end = std::min(first + kMatchSmallBox, db.frame_count);
-      for (int i = first; i < end; ++i) {
-        if (db.frames_left[std::size_t(i)] >= min_frames_left && cost[i - first] < best.cost) {
-          best.cost = cost[i - first];
-          best.frame = i;
-        }
-      }
-    }
+float search_cost(const MotionDatabase& db, int frame, const float* projected_query) {
+  const float* f = db.search_features.data() + std::size_t(frame) * D;
+  float sum = 0.f;
+  for (int k = 0; k < D; ++k) {
+    const float d = f[k] - projected_query[k];
+    sum += d * d;
   }
-  if (best.frame < 0) {
-    best.cost = std::numeric_limits<float>::infinity();
-  }
-  return best;
+  return sum;
 }
 
-int search_best(const MotionDatabase& db, const float* query, int min_frames_left, int k,
-                MatchResult* out) {
+int search_best(const MotionDatabase& db, const float* projected_query, int min_frames_left, int k,
+                MatchResult* out, std::span<const int> warm_start) {
   k = std::clamp(k, 1, kMatchMaxCandidates);
   int count = 0;
+  // The warm start's frames first: when they are good (the motion goes on as it was), the bound
+  // is tight from the first box and most boxes are skipped.
+  for (const int playing : warm_start) {
+    const int frame = playing - playing % kMatchSearchStride;  // its search position
+    if (frame >= 0 && frame < db.frame_count &&
+        db.frames_left[std::size_t(frame)] >= min_frames_left) {
+      keep_best(out, count, k, frame, search_cost(db, frame, projected_query));
+    }
+  }
+  // A box is skipped only when it cannot hold a frame that beats the k-th kept, ties included
+  // (a tie with a lower frame would win), hence > rather than >=.
   const auto bound = [&] {
     return count < k ? std::numeric_limits<float>::infinity() : out[k - 1].cost;
   };
-  for (int large = 0; large * kMatchLargeBox < db.frame_count; ++large) {
-    const std::size_t lb = std::size_t(large) * F;
-    if (box_cost(query, &db.large_min[lb], &db.large_max[lb]) >= bound()) {
+  const int positions = position_count(db.frame_count);
+  for (int large = 0; large * kMatchLargeBox < positions; ++large) {
+    const std::size_t lb = std::size_t(large) * D;
+    if (box_cost(projected_query, &db.large_min[lb], &db.large_max[lb]) > bound()) {
       continue;
     }
-    const int small_end = std::min((large + 1) * kMatchLargeBox, db.frame_count);
+    const int small_end = std::min((large + 1) * kMatchLargeBox, positions);
     for (int first = large * kMatchLargeBox; first < small_end; first += kMatchSmallBox) {
-      const std::size_t sb = std::size_t(first / kMatchSmallBox) * F;
-      if (box_cost(query, &db.small_min[sb], &db.small_max[sb]) >= bound()) {
+      const std::size_t sb = std::size_t(first / kMatchSmallBox) * D;
+      if (box_cost(projected_query, &db.small_min[sb], &db.small_max[sb]) > bound()) {
         continue;
       }
       float cost[kMatchSmallBox];
-      block_costs(db, first / kMatchSmallBox, query, cost);
-      const int end = std::min(first + kMatchSmallBox, db.frame_count);
-      for (int i = first; i < end; ++i) {
-        if (db.frames_left[std::size_t(i)] >= min_frames_left) {
-          keep_best(out, count, k, i, cost[i - first]);
+      block_costs(db, first / kMatchSmallBox, projected_query, cost);
+      const int end = std::min(first + kMatchSmallBox, positions);
+      for (int p = first; p < end; ++p) {
+        const int frame = p * kMatchSearchStride;
+        if (db.frames_left[std::size_t(frame)] >= min_frames_left) {
+          keep_best(out, count, k, frame, cost[p - first]);
         }
       }
     }
@@ -169,36 +270,16 @@ int search_best(const MotionDatabase& db, const float* query, int min_frames_lef
   return count;
 }
 
-int search_best_brute_force(const MotionDatabase& db, const float* query, int min_frames_left,
-                            int k, MatchResult* out) {
+int search_best_brute_force(const MotionDatabase& db, const float* projected_query,
+                            int min_frames_left, int k, MatchResult* out) {
   k = std::clamp(k, 1, kMatchMaxCandidates);
   int count = 0;
-  for (int i = 0; i < db.frame_count; ++i) {
-    if (db.frames_left[std::size_t(i)] >= min_frames_left) {
-      keep_best(out, count, k, i, frame_cost(db, i, query));
+  for (int frame = 0; frame < db.frame_count; frame += kMatchSearchStride) {
+    if (db.frames_left[std::size_t(frame)] >= min_frames_left) {
+      keep_best(out, count, k, frame, search_cost(db, frame, projected_query));
     }
   }
   return count;
-}
-
-MatchResult search_brute_force(const MotionDatabase& db, const float* query, int min_frames_left,
-                               float cost_to_beat) {
-  MatchResult best;
-  best.cost = cost_to_beat;
-  for (int i = 0; i < db.frame_count; ++i) {
-    if (db.frames_left[std::size_t(i)] < min_frames_left) {
-      continue;
-    }
-    const float cost = frame_cost(db, i, query);
-    if (cost < best.cost) {
-      best.cost = cost;
-      best.frame = i;
-    }
-  }
-  if (best.frame < 0) {
-    best.cost = std::numeric_limits<float>::infinity();
-  }
-  return best;
 }
 
 MotionDatabase MotionDatabaseStorage::view() const {
@@ -206,7 +287,9 @@ MotionDatabase MotionDatabaseStorage::view() const {
   db.frame_count = int(poses.size());
   db.frame_rate_hz = frame_rate_hz;
   db.features = features;
-  db.features_blocked = features_blocked;
+  db.projection = projection;
+  db.search_features = search_features;
+  db.search_blocked = search_blocked;
   db.feature_offset = feature_offset;
   db.feature_scale = feature_scale;
   db.poses = poses;
@@ -215,22 +298,30 @@ MotionDatabase MotionDatabaseStorage::view() const {
   db.small_max = small_max;
   db.large_min = large_min;
   db.large_max = large_max;
+  db.familiar_cost = familiar_cost;
+  db.unfamiliar_cost = unfamiliar_cost;
+  db.rest_pose = rest_pose;
   return db;
 }
 
 std::size_t MotionDatabaseStorage::bytes() const {
-  const std::size_t floats = features.size() + features_blocked.size() + feature_offset.size() +
-                             feature_scale.size() + small_min.size() + small_max.size() +
-                             large_min.size() + large_max.size();
+  const std::size_t floats = features.size() + projection.size() + search_features.size() +
+                             search_blocked.size() + feature_offset.size() + feature_scale.size() +
+                             small_min.size() + small_max.size() + large_min.size() +
+                             large_max.size();
   return floats * sizeof(float) + poses.size() * sizeof(MatchPose) +
          frames_left.size() * sizeof(std::int32_t);
 }
 
 void MotionDatabaseBuilder::add_clip(std::span<const float> raw_features,
-                                     std::span<const MatchPose> poses) {
+                                     std::span<const MatchPose> poses, int group) {
   if (poses.size() < 2 || raw_features.size() != poses.size() * F) {
     return;
   }
+  if (group < 0) {
+    group = next_own_group_--;  // negative ids below -1 never collide with the caller's
+  }
+  group_.insert(group_.end(), poses.size(), group);
   raw_.insert(raw_.end(), raw_features.begin(), raw_features.end());
   poses_.insert(poses_.end(), poses.begin(), poses.end());
   const auto n = std::int32_t(poses.size());
@@ -280,17 +371,132 @@ MotionDatabaseStorage MotionDatabaseBuilder::build(const MatchFeatureWeights& we
           (raw_[at] - s.feature_offset[std::size_t(k)]) * s.feature_scale[std::size_t(k)];
     }
   }
-  s.features_blocked.assign(box_count(frames, kMatchSmallBox) * F * kMatchSmallBox, 0.f);
+  set_search_space(s);
+  s.rest_pose = still_pose();
+  set_familiarity(s);
+  return s;
+}
+
+void MotionDatabaseBuilder::set_search_space(MotionDatabaseStorage& s) const {
+  // The principal axes of the standardised, weighted features: the kMatchSearchDims of largest
+  // variance keep most of the distance between frames, and boxes in few dimensions prune far
+  // better than in 25.
+  const int frames = int(poses_.size());
+  std::vector<double> covariance(F * F, 0.0);
   for (int i = 0; i < frames; ++i) {
-    const std::size_t block = std::size_t(i / kMatchSmallBox) * F * kMatchSmallBox;
-    for (int k = 0; k < F; ++k) {
-      s.features_blocked[block + std::size_t(k * kMatchSmallBox + i % kMatchSmallBox)] =
-          s.features[std::size_t(i) * F + std::size_t(k)];
+    const float* f = s.features.data() + std::size_t(i) * F;
+    for (int r = 0; r < F; ++r) {
+      for (int c = r; c < F; ++c) {
+        covariance[std::size_t(r * F + c)] += double(f[r]) * double(f[c]);
+      }
     }
   }
-  fill_boxes(s.features, frames, kMatchSmallBox, s.small_min, s.small_max);
-  fill_boxes(s.features, frames, kMatchLargeBox, s.large_min, s.large_max);
-  return s;
+  for (int r = 0; r < F; ++r) {
+    for (int c = r; c < F; ++c) {
+      const double v = frames > 0 ? covariance[std::size_t(r * F + c)] / frames : 0.0;
+      covariance[std::size_t(r * F + c)] = v;
+      covariance[std::size_t(c * F + r)] = v;
+    }
+  }
+  std::vector<double> axes, variances;
+  symmetric_eigen(covariance, axes, variances);
+  double total = 0.0, kept = 0.0;
+  for (int r = 0; r < F; ++r) {
+    total += std::max(variances[std::size_t(r)], 0.0);
+    kept += r < D ? std::max(variances[std::size_t(r)], 0.0) : 0.0;
+  }
+  s.search_variance_kept = total > 0.0 ? float(kept / total) : 1.f;
+  s.projection.resize(D * F);
+  for (int i = 0; i < D * F; ++i) {
+    s.projection[std::size_t(i)] = float(axes[std::size_t(i)]);
+  }
+  s.search_features.resize(std::size_t(frames) * D);
+  const MotionDatabase partial = s.view();  // projection and features are in place
+  for (int i = 0; i < frames; ++i) {
+    project_query(partial, s.features.data() + std::size_t(i) * F,
+                  s.search_features.data() + std::size_t(i) * D);
+  }
+  const int positions = position_count(frames);
+  s.search_blocked.assign(box_count(positions, kMatchSmallBox) * D * kMatchSmallBox, 0.f);
+  for (int p = 0; p < positions; ++p) {
+    const std::size_t block = std::size_t(p / kMatchSmallBox) * D * kMatchSmallBox;
+    const std::size_t frame = std::size_t(p) * kMatchSearchStride;
+    for (int k = 0; k < D; ++k) {
+      s.search_blocked[block + std::size_t(k * kMatchSmallBox + p % kMatchSmallBox)] =
+          s.search_features[frame * D + std::size_t(k)];
+    }
+  }
+  fill_boxes(s.search_features, frames, kMatchSmallBox, s.small_min, s.small_max);
+  fill_boxes(s.search_features, frames, kMatchLargeBox, s.large_min, s.large_max);
+}
+
+MatchPose MotionDatabaseBuilder::still_pose() const {
+  MatchPose sum{};
+  sum.pelvis_forward_hs = glm::vec3(0.f);
+  int count = 0;
+  for (std::size_t i = 0; i < poses_.size(); ++i) {
+    const float* raw = raw_.data() + i * F;
+    const float vx = raw[kFeatureHeadVelocity + 3], vz = raw[kFeatureHeadVelocity + 5];
+    const MatchPose& p = poses_[i];
+    if (p.contact[0] < 0.5f || p.contact[1] < 0.5f ||
+        vx * vx + vz * vz > kMatchStillSpeed * kMatchStillSpeed) {
+      continue;
+    }
+    sum.pelvis_hs += p.pelvis_hs;
+    sum.pelvis_forward_hs += p.pelvis_forward_hs;
+    for (std::size_t s = 0; s < 2; ++s) {
+      sum.knee_hs[s] += p.knee_hs[s];
+      sum.ankle_hs[s] += p.ankle_hs[s];
+      sum.toe_hs[s] += p.toe_hs[s];
+    }
+    ++count;
+  }
+  MatchPose rest{};
+  if (count == 0) {
+    return rest;  // nobody stood still: the zero pose (a database of motion only)
+  }
+  const float inv = 1.f / float(count);
+  rest.pelvis_hs = sum.pelvis_hs * inv;
+  const glm::vec3 f{sum.pelvis_forward_hs.x, 0.f, sum.pelvis_forward_hs.z};
+  const float length = std::sqrt(f.x * f.x + f.z * f.z);
+  rest.pelvis_forward_hs = length > 1e-6f ? f / length : glm::vec3(0.f, 0.f, 1.f);
+  for (std::size_t s = 0; s < 2; ++s) {
+    rest.knee_hs[s] = sum.knee_hs[s] * inv;
+    rest.ankle_hs[s] = sum.ankle_hs[s] * inv;
+    rest.toe_hs[s] = sum.toe_hs[s] * inv;
+    rest.contact[s] = 1.f;
+  }
+  return rest;
+}
+
+void MotionDatabaseBuilder::set_familiarity(MotionDatabaseStorage& s) const {
+  // Every kFamiliaritySampleStride-th frame is a query against every frame of the other groups
+  // (brute force: start-up code, a few hundred million multiply-adds for a database of 20,000).
+  constexpr int kFamiliaritySampleStride = 8;
+  const MotionDatabase db = s.view();
+  std::vector<float> nearest;
+  for (int q = 0; q < db.frame_count; q += kFamiliaritySampleStride) {
+    const float* query = db.features.data() + std::size_t(q) * F;
+    float best = std::numeric_limits<float>::infinity();
+    for (int i = 0; i < db.frame_count; ++i) {
+      if (group_[std::size_t(i)] != group_[std::size_t(q)]) {
+        best = std::min(best, tracking_cost(db, i, query));
+      }
+    }
+    if (std::isfinite(best)) {
+      nearest.push_back(best);
+    }
+  }
+  if (nearest.empty()) {
+    return;  // one group only: every match is trusted (familiar 0, unfamiliar infinite)
+  }
+  std::sort(nearest.begin(), nearest.end());
+  const auto quantile = [&](float q) {
+    return nearest[std::min(nearest.size() - 1, std::size_t(q * float(nearest.size())))];
+  };
+  s.familiar_cost = quantile(kMatchFamiliarQuantile);
+  s.unfamiliar_cost =
+      std::max(quantile(kMatchUnfamiliarQuantile), s.familiar_cost * 1.0001f + 1e-6f);
 }
 
 }  // namespace embody::core

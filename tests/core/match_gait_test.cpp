@@ -181,6 +181,27 @@ TEST(MatchGait, AFootLeftFarBehindIsReleasedByEitherGuard) {
   }
 }
 
+TEST(MatchGait, AMotionNoSubjectOfTheDatabaseDidFallsBackToStanding) {
+  MotionDatabaseStorage storage = test::two_subject_database();
+  const MotionDatabase db = storage.view();
+  const auto trust_after = [&](float speed_mps) {
+    BodySolver solver;
+    solver.set_motion_database(&db);
+    EXPECT_EQ(
+        solver.calibrate(BodyProfile::average_male(), SolverParams::match(), standing_input()),
+        CalibrationError::ok);
+    SolveOutput out;
+    for (int tick = 0; tick < 180; ++tick) {
+      EXPECT_EQ(solver.step(1.f / 60.f, walking_input(tick, speed_mps), out), InputError::ok);
+    }
+    EXPECT_TRUE(test::all_finite(out));
+    return solver.match_gait().trust();
+  };
+  EXPECT_GT(trust_after(1.2f), 0.5f);   // walking forward: what both subjects did
+  EXPECT_LT(trust_after(-1.0f), 0.2f);  // walking backwards: what neither did
+  EXPECT_GT(trust_after(0.f), 0.5f);    // standing
+}
+
 using test::fnv1a;
 
 // 10,000 ticks of test::scripted_session (a circle walk, turns, crouches, a controller lost now
@@ -209,7 +230,7 @@ std::uint64_t run_scripted_match() {
 TEST(MatchGait, TenThousandScriptedTicksMatchTheCommittedHash) {
   const std::uint64_t first = run_scripted_match();
   EXPECT_EQ(first, run_scripted_match());
-  constexpr std::uint64_t kExpected = 0x755d8ad9c1c4121cull;
+  constexpr std::uint64_t kExpected = 0xab44c3125ef4b8e2ull;
   EXPECT_EQ(first, kExpected) << std::hex << "got 0x" << first;
 }
 

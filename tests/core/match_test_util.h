@@ -32,7 +32,8 @@ inline glm::quat yaw_quat(float yaw_rad) {
 
 // Adds one clip (ticks at 60 Hz) to the builder.
 inline void add_synthetic_clip(const std::vector<SyntheticTick>& ticks,
-                               MotionDatabaseBuilder& builder, float speed_of_clip = 0.f) {
+                               MotionDatabaseBuilder& builder, float speed_of_clip = 0.f,
+                               int group = -1) {
   constexpr float kH = kEyeHeightM;
   std::vector<float> features(ticks.size() * kMatchFeatureCount);
   std::vector<MatchPose> poses(ticks.size());
@@ -68,7 +69,7 @@ inline void add_synthetic_clip(const std::vector<SyntheticTick>& ticks,
       pose.contact[s] = k.contact[s] ? 1.f : 0.f;
     }
   }
-  builder.add_clip(features, poses);
+  builder.add_clip(features, poses, group);
 }
 
 // Walking along the heading at `speed_mps` (negative: backwards) for `seconds`, turning at
@@ -125,6 +126,18 @@ inline MotionDatabaseStorage synthetic_database() {
 }
 
 // The first frame of each clip above.
+// Two subjects who stood and walked forward (at slightly different speeds), nothing else: walking
+// backwards or turning in place is a motion neither did.
+inline MotionDatabaseStorage two_subject_database() {
+  MotionDatabaseBuilder builder;
+  for (const int subject : {1, 2}) {
+    const float speed = 1.1f + 0.2f * float(subject);
+    add_synthetic_clip(synthetic_walk(0.f, 0.f, 2.f), builder, 0.f, subject);
+    add_synthetic_clip(synthetic_walk(speed, 0.f, 4.f), builder, speed, subject);
+  }
+  return builder.build({}, 60.f);
+}
+
 inline constexpr int kStandingClipStart = 0;
 inline constexpr int kWalkClipStart = 120;
 inline constexpr int kBackwardsClipStart = 360;

@@ -54,20 +54,20 @@ TEST(MotionDatabase, FramesLeftCountToTheEndOfEachClipAndTinyClipsAreSkipped) {
   EXPECT_GT(storage.bytes(), 5 * sizeof(MatchPose));
 }
 
-TEST(MotionDatabase, BoxSearchFindsExactlyWhatAScanOfEveryFrameFinds) {
+TEST(MotionDatabase, BoxSearchFindsExactlyWhatAScanOfEverySearchPositionFinds) {
   const MotionDatabaseStorage storage = test::synthetic_database();
   const MotionDatabase db = storage.view();
   ASSERT_TRUE(valid(db));
   std::mt19937 rng(11);
   std::normal_distribution<float> normal(0.f, 1.5f);
-  int found = 0;
+  int warm_started = 0;
   for (int trial = 0; trial < 300; ++trial) {
     float query[F];
+    const int near_frame = int(rng() % std::uint32_t(db.frame_count));
     if (trial % 2 == 0) {
       // Near a stored frame (the usual case at run time) ...
-      const int frame = int(rng() % std::uint32_t(db.frame_count));
       for (int k = 0; k < F; ++k) {
-        query[k] = db.features[std::size_t(frame * F + k)] + 0.1f * normal(rng);
+        query[k] = db.features[std::size_t(near_frame * F + k)] + 0.1f * normal(rng);
       }
     } else {
       // ... or anywhere.
@@ -75,30 +75,76 @@ TEST(MotionDatabase, BoxSearchFindsExactlyWhatAScanOfEveryFrameFinds) {
         q = normal(rng);
       }
     }
+    float projected[kMatchSearchDims];
+    project_query(db, query, projected);
     for (const int min_left : {1, 12}) {
-      const MatchResult boxed = search(db, query, min_left);
-      const MatchResult scanned = search_brute_force(db, query, min_left);
-      ASSERT_EQ(boxed.frame, scanned.frame);
-      ASSERT_EQ(boxed.cost, scanned.cost);
-      ASSERT_GE(db.frames_left[std::size_t(boxed.frame)], min_left);
-      // Nothing beats its own cost.
-      EXPECT_EQ(search(db, query, min_left, boxed.cost).frame, -1);
-      found += boxed.frame >= 0;
-      // The eight best likewise, in order, the first of them the best.
-      MatchResult best[kMatchMaxCandidates], scanned_best[kMatchMaxCandidates];
-      ASSERT_EQ(search_best(db, query, min_left, 8, best), 8);
-      ASSERT_EQ(search_best_brute_force(db, query, min_left, 8, scanned_best), 8);
-      EXPECT_EQ(best[0].frame, boxed.frame);
-      for (int c = 0; c < 8; ++c) {
-        ASSERT_EQ(best[c].frame, scanned_best[c].frame);
-        ASSERT_EQ(best[c].cost, scanned_best[c].cost);
-        if (c > 0) {
-          EXPECT_LE(best[c - 1].cost, best[c].cost);
+      for (const int k : {1, 8}) {
+        MatchResult best[kMatchMaxCandidates], scanned[kMatchMaxCandidates];
+        ASSERT_EQ(search_best(db, projected, min_left, k, best), k);
+        ASSERT_EQ(search_best_brute_force(db, projected, min_left, k, scanned), k);
+        // A warm start (frames "playing", some not searchable, one repeated) changes nothing.
+        const int warm[] = {near_frame, near_frame + 1, near_frame, db.frame_count - 1};
+        MatchResult warmed[kMatchMaxCandidates];
+        ASSERT_EQ(search_best(db, projected, min_left, k, warmed, warm), k);
+        warm_started += 1;
+        for (int c = 0; c < k; ++c) {
+          ASSERT_EQ(best[c].frame, scanned[c].frame);
+          ASSERT_EQ(best[c].cost, scanned[c].cost);
+          ASSERT_EQ(warmed[c].frame, scanned[c].frame);
+          ASSERT_EQ(warmed[c].cost, scanned[c].cost);
+          ASSERT_EQ(best[c].frame % kMatchSearchStride, 0);
+          ASSERT_GE(db.frames_left[std::size_t(best[c].frame)], min_left);
+          if (c > 0) {
+            EXPECT_LE(best[c - 1].cost, best[c].cost);
+          }
         }
       }
     }
   }
-  EXPECT_EQ(found, 600);
+  EXPECT_EQ(warm_started, 1200);
+}
+
+TEST(MotionDatabase, TheSearchSpaceIsOrthonormalAndKeepsMostOfTheDistance) {
+  const MotionDatabaseStorage storage = test::synthetic_database();
+  const MotionDatabase db = storage.view();
+  for (int r = 0; r < kMatchSearchDims; ++r) {
+    for (int c = 0; c < kMatchSearchDims; ++c) {
+      float dot = 0.f;
+      for (int k = 0; k < F; ++k) {
+        dot += db.projection[std::size_t(r * F + k)] * db.projection[std::size_t(c * F + k)];
+      }
+      EXPECT_NEAR(dot, r == c ? 1.f : 0.f, 1e-4f) << r << "," << c;
+    }
+  }
+  // The projected distance never exceeds the full one (a projection), and on the database's own
+  // frames keeps what the kept variance says.
+  EXPECT_GT(storage.search_variance_kept, 0.9f);
+  EXPECT_LE(storage.search_variance_kept, 1.f);
+  for (int i = 0; i + 7 < db.frame_count; i += 97) {
+    float projected[kMatchSearchDims];
+    project_query(db, &db.features[std::size_t((i + 7) * F)], projected);
+    EXPECT_LE(search_cost(db, i, projected),
+              frame_cost(db, i, &db.features[std::size_t((i + 7) * F)]) * 1.0001f + 1e-5f);
+  }
+}
+
+TEST(MotionDatabase, TwoSubjectsGiveAFiniteFamiliarityScaleAndAStandingRestPose) {
+  const MotionDatabaseStorage storage = test::two_subject_database();
+  const MotionDatabase db = storage.view();
+  ASSERT_TRUE(valid(db));
+  EXPECT_TRUE(std::isfinite(db.unfamiliar_cost));
+  EXPECT_GT(db.unfamiliar_cost, db.familiar_cost);
+  // The rest pose (the standing frames' mean) has both feet down, the pelvis below the head and
+  // the left foot on the left.
+  EXPECT_EQ(db.rest_pose.contact[0], 1.f);
+  EXPECT_EQ(db.rest_pose.contact[1], 1.f);
+  EXPECT_LT(db.rest_pose.pelvis_hs.y, -0.3f);
+  EXPECT_LT(db.rest_pose.ankle_hs[0].x, db.rest_pose.ankle_hs[1].x);
+  // One subject alone has no scale: every match is trusted.
+  MotionDatabaseBuilder one_subject;
+  test::add_synthetic_clip(test::synthetic_walk(0.f, 0.f, 2.f), one_subject, 0.f, 7);
+  test::add_synthetic_clip(test::synthetic_walk(1.2f, 0.f, 2.f), one_subject, 1.2f, 7);
+  EXPECT_FALSE(std::isfinite(one_subject.build({}, 60.f).unfamiliar_cost));
 }
 
 }  // namespace

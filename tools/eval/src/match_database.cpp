@@ -45,7 +45,7 @@ std::string subject_of(std::string_view path) {
   return s.empty() ? digits_after(name, "cmu") : s;
 }
 
-void add_capture(const Capture& capture, core::MotionDatabaseBuilder& builder) {
+void add_capture(const Capture& capture, core::MotionDatabaseBuilder& builder, int group) {
   const std::size_t n = std::min(capture.joints.size(), capture.tracking.size());
   if (n < 2) {
     return;
@@ -97,7 +97,7 @@ void add_capture(const Capture& capture, core::MotionDatabaseBuilder& builder) {
       pose.contact[std::size_t(s)] = contacts[std::size_t(s)][t] ? 1.f : 0.f;
     }
   }
-  builder.add_clip(features, poses);
+  builder.add_clip(features, poses, group);
 }
 
 core::MatchFeatureWeights match_weights_json(std::string_view json_text) {
@@ -151,7 +151,9 @@ core::MotionDatabaseStorage build_match_database(const std::vector<std::string>&
         exclude_subjects.end()) {
       continue;
     }
-    add_capture(load_capture(read_bvh_file(file), file, options), builder);
+    // Clips of one subject are one group of the database's familiarity scale.
+    const int group = subject.empty() ? -1 : std::stoi(subject);
+    add_capture(load_capture(read_bvh_file(file), file, options), builder, group);
     if (used != nullptr) {
       used->push_back(file);
     }

@@ -60,6 +60,8 @@ class MatchGait {
   int candidates() const { return count_; }
   std::uint32_t searches() const { return searches_; }  // searches since reset
   std::uint32_t jumps() const { return jumps_; }        // searches that moved to another frame
+  // How far the match is trusted now, in [0, 1] (0: the standing fallback pose).
+  float trust() const { return trust_; }
 
  private:
   struct FootLock {
@@ -86,6 +88,8 @@ class MatchGait {
       glm::vec3(0.f)};  // inertialization: old pose - new pose at the last jump, decaying
   std::array<glm::vec3, 2> ankles_ws_{};  // last output (the feet's features)
   std::array<FootLock, 2> feet_{};
+  float trust_ = 1.f;         // smoothed towards trust_target_
+  float trust_target_ = 1.f;  // the last search's familiarity
   std::uint32_t searches_ = 0;
   std::uint32_t jumps_ = 0;
 };

@@ -50,8 +50,13 @@ struct MatchPose {
   std::array<float, 2> contact{};
 };
 
-// Frames per bounding box of the two-level search structure (Holden's "AABB" acceleration for
-// motion matching: consecutive frames are close in feature space, so a box of 16 is tight).
+// The search space: the features' first kMatchSearchDims principal components (of the
+// standardised, weighted features over the database), searched at every kMatchSearchStride-th
+// frame. Search positions per bounding box of the two-level search structure (Holden's "AABB"
+// acceleration for motion matching: consecutive frames are close in feature space, so a box of 16
+// is tight).
+inline constexpr int kMatchSearchDims = 16;
+inline constexpr int kMatchSearchStride = 2;
 inline constexpr int kMatchSmallBox = 16;
 inline constexpr int kMatchLargeBox = 64;
 
@@ -62,19 +67,38 @@ struct MotionDatabase {
   float frame_rate_hz = 60.f;
   // frame_count x kMatchFeatureCount, standardised and weighted: (raw - offset) * scale.
   std::span<const float> features;
-  // The same values by block of kMatchSmallBox frames, feature-major inside a block
-  // ([block][feature][frame in block], the last block padded with zeros): the search's layout, in
-  // which one feature of 16 frames is one run of memory, so the compiler vectorises across
-  // frames while each frame's sum keeps frame_cost's order (the same bits).
-  std::span<const float> features_blocked;
+  // kMatchSearchDims x kMatchFeatureCount: the principal axes (unit rows), largest variance first.
+  std::span<const float> projection;
+  // frame_count x kMatchSearchDims: every frame's features projected on them.
+  std::span<const float> search_features;
+  // The search positions' (every kMatchSearchStride-th frame) projected features by block of
+  // kMatchSmallBox positions, dimension-major inside a block ([block][dim][position in block],
+  // the last block padded with zeros): one dimension of 16 positions is one run of memory, so the
+  // compiler vectorises across them while each sum keeps search_cost's order (the same bits).
+  std::span<const float> search_blocked;
   std::span<const float> feature_offset;  // kMatchFeatureCount: the raw mean
   std::span<const float> feature_scale;   // kMatchFeatureCount: weight / standard deviation
   std::span<const MatchPose> poses;       // frame_count
   std::span<const std::int32_t> frames_left;
-  // Bounding boxes of features over blocks of kMatchSmallBox / kMatchLargeBox frames
-  // (ceil(frame_count / box) x kMatchFeatureCount each; blocks may straddle clips).
+  // Bounding boxes of the projected features over blocks of kMatchSmallBox / kMatchLargeBox
+  // search positions (ceil(positions / box) x kMatchSearchDims each; blocks may straddle clips).
   std::span<const float> small_min, small_max, large_min, large_max;
+  // The match's familiarity scale: the tracking cost (tracking_cost) at or below which a match is
+  // trusted fully, and at or above which not at all. From the database itself: quantiles of the
+  // cost of each sampled frame's nearest frame of another group (another subject), so "familiar"
+  // means as close as the capture of one person is to another's.
+  float familiar_cost = 0.f;
+  float unfamiliar_cost = std::numeric_limits<float>::infinity();
+  // The lower body standing still: the mean of the frames with both feet down and the head slower
+  // than kMatchStillSpeed (the fallback pose of an unfamiliar motion).
+  MatchPose rest_pose{};
 };
+
+// Head speed below which a frame counts as standing still (eye heights / s, over 0.2 s).
+inline constexpr float kMatchStillSpeed = 0.05f;
+// Quantiles of the cross-group nearest tracking cost that define familiar_cost / unfamiliar_cost.
+inline constexpr float kMatchFamiliarQuantile = 0.3f;
+inline constexpr float kMatchUnfamiliarQuantile = 0.7f;
 
 // Structural checks: sizes agree, frame_count > 0, finite rate. Cheap; the solver's calibrate
 // refuses a database that fails them.
@@ -86,28 +110,31 @@ void standardise_query(const MotionDatabase& db, const float* raw, float* out);
 
 // Squared distance between a standardised query and frame `frame`'s features.
 float frame_cost(const MotionDatabase& db, int frame, const float* query);
+// The same over the tracking features only (the first kFeatureFeet: what the headset and
+// controllers show, not the avatar's feet): how familiar what the user does is to the database.
+float tracking_cost(const MotionDatabase& db, int frame, const float* query);
+
+// A standardised query (kMatchFeatureCount) into the search space (kMatchSearchDims values).
+void project_query(const MotionDatabase& db, const float* standardised, float* out);
+// Squared distance in the search space between a projected query and frame `frame`.
+float search_cost(const MotionDatabase& db, int frame, const float* projected_query);
 
 struct MatchResult {
-  int frame = -1;  // -1: nothing searchable beat `cost_to_beat`
-  float cost = std::numeric_limits<float>::infinity();
+  int frame = -1;
+  float cost = std::numeric_limits<float>::infinity();  // search_cost
 };
 
-// The frame with the lowest cost among frames with at least `min_frames_left` frames of their
-// clip after them (a match must have something to play), or none cheaper than `cost_to_beat`.
-// Exact (the boxes only skip frames that cannot win); ties go to the lower index. Never
-// allocates.
-MatchResult search(const MotionDatabase& db, const float* query, int min_frames_left,
-                   float cost_to_beat = std::numeric_limits<float>::infinity());
-// The `k` lowest-cost frames (at most kMatchMaxCandidates), best first, into `out`; returns how
-// many it found (fewer when fewer frames are searchable). Exact, like search().
+// The `k` search positions (at most kMatchMaxCandidates) of lowest search cost among those with
+// at least `min_frames_left` frames of their clip after them (a match must have something to
+// play), best first (ties: lower frame), into `out`; returns how many it found (fewer when fewer
+// are searchable). Exact: the boxes only skip positions that cannot win. `warm_start` frames (the
+// ones playing) are scored first, which only makes it faster. Never allocates.
 inline constexpr int kMatchMaxCandidates = 8;
-int search_best(const MotionDatabase& db, const float* query, int min_frames_left, int k,
-                MatchResult* out);
-// The same by scanning every frame: the reference the tests hold search() to.
-MatchResult search_brute_force(const MotionDatabase& db, const float* query, int min_frames_left,
-                               float cost_to_beat = std::numeric_limits<float>::infinity());
-int search_best_brute_force(const MotionDatabase& db, const float* query, int min_frames_left,
-                            int k, MatchResult* out);
+int search_best(const MotionDatabase& db, const float* projected_query, int min_frames_left, int k,
+                MatchResult* out, std::span<const int> warm_start = {});
+// The same by scanning every search position: the reference the tests hold search_best to.
+int search_best_brute_force(const MotionDatabase& db, const float* projected_query,
+                            int min_frames_left, int k, MatchResult* out);
 
 // Relative weights of the feature groups, applied after standardisation (each feature of a group
 // is multiplied by the group's weight, so a group's share of the distance grows with its square).
@@ -123,10 +150,15 @@ struct MatchFeatureWeights {
 // The database's own storage; view() is valid while the storage lives and is not modified.
 struct MotionDatabaseStorage {
   float frame_rate_hz = 60.f;
-  std::vector<float> features, features_blocked, feature_offset, feature_scale;
+  std::vector<float> features, projection, search_features, search_blocked, feature_offset,
+      feature_scale;
   std::vector<MatchPose> poses;
   std::vector<std::int32_t> frames_left;
   std::vector<float> small_min, small_max, large_min, large_max;
+  float familiar_cost = 0.f;
+  float unfamiliar_cost = std::numeric_limits<float>::infinity();
+  MatchPose rest_pose{};
+  float search_variance_kept = 1.f;  // share of the features' variance the search space keeps
 
   MotionDatabase view() const;
   std::size_t bytes() const;  // heap memory held, for the docs' memory figure
@@ -137,8 +169,10 @@ struct MotionDatabaseStorage {
 class MotionDatabaseBuilder {
  public:
   // `raw_features` holds poses.size() x kMatchFeatureCount values. Clips of fewer than two frames
-  // are skipped.
-  void add_clip(std::span<const float> raw_features, std::span<const MatchPose> poses);
+  // are skipped. `group` names who was captured (clips of one subject share it; -1: a group of
+  // its own): the familiarity scale compares each group's frames with the others'.
+  void add_clip(std::span<const float> raw_features, std::span<const MatchPose> poses,
+                int group = -1);
   int frame_count() const { return int(poses_.size()); }
   // Standardises each feature by its mean and standard deviation over every frame (a constant
   // feature keeps scale = its weight), applies the group weights and builds the boxes.
@@ -148,6 +182,12 @@ class MotionDatabaseBuilder {
   std::vector<float> raw_;
   std::vector<MatchPose> poses_;
   std::vector<std::int32_t> frames_left_;
+  void set_search_space(MotionDatabaseStorage& s) const;
+  MatchPose still_pose() const;
+  void set_familiarity(MotionDatabaseStorage& s) const;
+
+  std::vector<std::int32_t> group_;  // per frame
+  int next_own_group_ = -2;          // groups given to clips added with group -1
 };
 
 }  // namespace embody::core

@@ -21,7 +21,7 @@ std::string subject_of(std::string_view path);
 
 // Appends one capture's ticks as a clip. The capture's floor is y = 0 and its standing eye height
 // (Capture::eye_height_m, the solver's calibration height) is the unit of length.
-void add_capture(const Capture& capture, core::MotionDatabaseBuilder& builder);
+void add_capture(const Capture& capture, core::MotionDatabaseBuilder& builder, int group = -1);
 
 // Feature group weights from a JSON object by MatchFeatureWeights' field names, e.g.
 // {"feet": 0.5}; the others keep their defaults. Throws std::runtime_error naming a bad field.
