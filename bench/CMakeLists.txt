@@ -5,9 +5,9 @@ target_include_directories(embody_bench_input INTERFACE ${CMAKE_CURRENT_SOURCE_D
 add_executable(embody_core_bench body_solver_bench.cpp)
 target_link_libraries(embody_core_bench PRIVATE embody_core embody_bench_input benchmark::benchmark
                       embody_options)
-if(TARGET embody_eval_solve)
-  # The match benchmark's database is built from the bundled clips at start-up (tools' reader).
-  target_link_libraries(embody_core_bench PRIVATE embody_eval_solve)
+if(TARGET embody_motion_db)
+  # The match benchmark's database is built from the bundled clips at start-up (core/motion_db).
+  target_link_libraries(embody_core_bench PRIVATE embody_motion_db)
   target_compile_definitions(embody_core_bench PRIVATE EMBODY_BENCH_MATCH
     EMBODY_MOCAP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../data/mocap")
 endif()

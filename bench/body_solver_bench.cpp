@@ -9,7 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #ifdef EMBODY_BENCH_MATCH
-#include "embody/eval/match_database.h"
+#include "embody/motion_db/capture_database.h"
 #endif
 
 #include "scripted_session.h"
@@ -37,7 +37,7 @@ const core::MotionDatabase& match_database() {
         at = end + 1;
       }
     }
-    return eval::build_match_database(dirs, {}, 60.0, {});
+    return motion_db::build_motion_database(dirs, {}, 60.0);
   }();
   static const core::MotionDatabase view = storage.view();
   return view;

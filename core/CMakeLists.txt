@@ -19,3 +19,5 @@ target_compile_features(embody_core PUBLIC cxx_std_20)
 
 # embody_mocap: the BVH reader and the tracks derived from it; its own library beside the solver.
 add_subdirectory(mocap)
+# embody_motion_db: the match gait's database built from captured clips (core + mocap).
+add_subdirectory(motion_db)

@@ -17,11 +17,15 @@ RULES = [
     ("core", [r"^boost/", r"^nlohmann/", r"^embody/(proto|server|client|mocap)/", r"^hidapi",
               r"^openssl/", r"^(iostream|fstream|filesystem|thread|mutex|cstdio)$"],
      "core knows GLM and the standard library only: no I/O, Boost, JSON or threads",
-     ("core/mocap",)),
+     ("core/mocap", "core/motion_db")),
     ("core/mocap", [r"^boost/", r"^nlohmann/", r"^embody/(core|proto|server|client)/", r"^hidapi",
                     r"^openssl/", r"^(iostream|thread|mutex|cstdio)$"],
      "core/mocap knows GLM and the standard library (file and folder reading included): never the "
      "solver, Boost, JSON or threads", ()),
+    ("core/motion_db", [r"^boost/", r"^nlohmann/", r"^embody/(proto|server|client)/", r"^hidapi",
+                        r"^openssl/", r"^(iostream|thread|mutex|cstdio)$"],
+     "core/motion_db knows core, core/mocap, GLM and the standard library: never Boost, JSON or "
+     "threads", ()),
     ("proto", [r"^embody/(core|mocap|server|client)/", r"^glm/", r"^boost/", r"^openssl/"],
      "proto knows bytes and JSON, never core, GLM or Boost", ()),
     ("server/sim", [r"^boost/", r"^openssl/", r"^embody/server/net/", r"^net/"],

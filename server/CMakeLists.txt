@@ -32,4 +32,4 @@ target_link_libraries(embody_net PUBLIC embody_sim Boost::headers OpenSSL::SSL O
 target_compile_definitions(embody_net PRIVATE BOOST_ASIO_NO_DEPRECATED)
 
 add_executable(embody-server main.cpp)
-target_link_libraries(embody-server PRIVATE embody_net embody_sim embody_options)
+target_link_libraries(embody-server PRIVATE embody_net embody_sim embody_motion_db embody_options)

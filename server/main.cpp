@@ -4,11 +4,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <thread>
 
 #include "app/config.h"
+#include "embody/motion_db/capture_database.h"
 #include "net/net_server.h"
 #include "net/token.h"
 #include "sim/demo_bots.h"
@@ -43,9 +45,55 @@ int make_token(const Config& config) {
   return 0;
 }
 
+// The match gait's database from --mocap-dir and its corpus/ (start-up: about a second for the
+// bundled 53 clips). Returns false when --gait match cannot have one; with --gait auto a missing
+// or empty folder leaves `storage` empty (the rule gait), and says so.
+bool load_motion_database(const Config& config, embody::core::MotionDatabaseStorage& storage) {
+  if (config.gait == "rules")
+    return true;
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::string> dirs = {config.mocap_dir};
+  std::error_code ec;
+  if (std::filesystem::is_directory(config.mocap_dir + "/corpus", ec))
+    dirs.push_back(config.mocap_dir + "/corpus");
+  std::vector<std::string> used;
+  std::string error;
+  try {
+    storage = embody::motion_db::build_motion_database(dirs, {}, config.tick_hz, {}, &used);
+    if (!embody::core::valid(storage.view()))
+      error = "no readable *.bvh clips";
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  if (!error.empty()) {
+    storage = {};
+    const bool required = config.gait == "match";
+    Log(required ? LogLevel::kError : LogLevel::kWarn, "motion_database_unavailable")
+        .kv("mocap_dir", config.mocap_dir)
+        .kv("error", error)
+        .kv("gait", required ? "none: --gait rules runs without clips" : "rules");
+    return !required;
+  }
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                      std::chrono::steady_clock::now() - start)
+                      .count();
+  Log(LogLevel::kInfo, "motion_database")
+      .kv("clips", used.size())
+      .kv("frames", storage.poses.size())
+      .kv("bytes", storage.bytes())
+      .kv("build_ms", static_cast<std::int64_t>(ms))
+      .kv("gait", "match");
+  return true;
+}
+
 int replay(const Config& config) {
+  embody::core::MotionDatabaseStorage storage;
+  if (!load_motion_database(config, storage))
+    return 2;
+  const embody::core::MotionDatabase db = storage.view();
   const ReplayResult r =
-      replay_recording(config.replay_file, config.replay_frames_out, config.frame_debug);
+      replay_recording(config.replay_file, config.replay_frames_out, config.frame_debug,
+                       config.gait == "match" ? &db : nullptr);
   if (!r.error.empty()) {
     Log(LogLevel::kError, "replay_failed").kv("error", r.error);
     return 2;
@@ -89,8 +137,13 @@ int main(int argc, char** argv) {
   if (!config.replay_file.empty())
     return replay(config);
 
+  embody::core::MotionDatabaseStorage motion_storage;
+  if (!load_motion_database(config, motion_storage))
+    return 2;
+  const embody::core::MotionDatabase motion_db = motion_storage.view();
   Metrics metrics;
   HubOptions options;
+  options.motion_database = motion_storage.poses.empty() ? nullptr : &motion_db;
   options.tick_hz = config.tick_hz;
   options.solve_threads = config.solve_threads;
   options.max_rooms = config.max_rooms;

@@ -146,7 +146,14 @@ const std::vector<Option>& options() {
        EMBODY_STR(replay_frames_out)},
       {"demo", "N", "start N in-process bots replaying bundled mocap", EMBODY_INT(demo_bots, int)},
       {"demo-room", "ROOM", "room the demo bots join", EMBODY_STR(demo_room)},
-      {"mocap-dir", "DIR", "where the demo bots find *.bvh clips", EMBODY_STR(mocap_dir)},
+      {"mocap-dir", "DIR",
+       "bundled motion capture: the demo bots' *.bvh clips, and with DIR/corpus the match gait's "
+       "database",
+       EMBODY_STR(mocap_dir)},
+      {"gait", "auto|match|rules",
+       "lower body: match (motion matching on the clips of --mocap-dir), rules (the rule gait), "
+       "or auto (match when --mocap-dir has clips, else rules)",
+       EMBODY_STR(gait)},
       {"read-message-max", "BYTES", "largest WebSocket message accepted (larger closes 1009)",
        EMBODY_INT(read_message_max, std::uint32_t)},
       {"pose-rate-hz", "HZ", "sustained poses per second per connection", EMBODY_DBL(pose_rate_hz)},
@@ -203,6 +210,8 @@ bool is_loopback_address(const std::string& address) {
 void Config::validate() const {
   if (tick_hz < 30 || tick_hz > 120)
     throw ConfigError("--tick-hz must be within 30..120");
+  if (gait != "auto" && gait != "match" && gait != "rules")
+    throw ConfigError("--gait must be auto, match or rules, not '" + gait + "'");
   if (solve_threads < 1 || solve_threads > 8)
     throw ConfigError("--solve-threads must be 1..8");
   if (io_threads < 1 || io_threads > 8)

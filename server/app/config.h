@@ -39,7 +39,10 @@ struct Config {
   std::string replay_frames_out;  ///< with --replay: also write every replayed frame here
   int demo_bots = 0;              ///< in-process bots replaying bundled mocap
   std::string demo_room = "demo";
-  std::string mocap_dir = "data/mocap";
+  std::string mocap_dir = "data/mocap";  ///< the demo bots' clips; with its corpus/, the database
+  /// "match": legs from the motion database (start-up fails without clips); "rules": the rule
+  /// gait; "auto": match when --mocap-dir has clips, else rules (logged).
+  std::string gait = "auto";
 
   // Limits
   std::uint32_t read_message_max = 4096;  ///< bytes; larger messages close with 1009

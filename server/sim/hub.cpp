@@ -159,6 +159,7 @@ std::string Hub::rooms_json() const {
     }
   }
   nlohmann::json doc = {{"tick_rate_hz", options_.tick_hz},
+                        {"gait", options_.motion_database != nullptr ? "match" : "rules"},
                         {"room_count", rooms.size()},
                         {"avatar_count", avatars},
                         {"max_room_size", options_.max_room_size},

@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "embody/core/motion_database.h"
 #include "embody/proto/messages.h"
 #include "sim/metrics.h"
 
@@ -108,6 +109,9 @@ struct HubOptions {
   /// Put each avatar's centre of mass and centre of pressure in frames (+14 bytes per avatar;
   /// docs/protocol.md) for the viewers' debug overlay.
   bool frame_debug = false;
+  /// The match gait's database (docs/motion-matching.md): shared read-only by every avatar, it
+  /// must outlive the hub. Null: avatars run the rule gait (SolverParams::embody()).
+  const core::MotionDatabase* motion_database = nullptr;
 };
 
 enum class JoinError : std::uint8_t { kNone = 0, kRoomFull, kTooManyRooms };

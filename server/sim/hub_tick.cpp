@@ -159,7 +159,10 @@ void Hub::solve_room(Room& room, std::uint64_t tick) {
       core::BodyProfile profile{
           sex, a.profile.mass_kg,
           a.profile.height_m.value_or(sex == core::Sex::male ? 1.741f : 1.735f)};
-      core::SolverParams params = core::SolverParams::embody();
+      core::SolverParams params = options_.motion_database != nullptr
+                                      ? core::SolverParams::match()
+                                      : core::SolverParams::embody();
+      a.solver.set_motion_database(options_.motion_database);
       core::CalibrationError err = a.solver.calibrate(profile, params, a.input);
       if (err == core::CalibrationError::height_out_of_range) {
         // Eye height implies an impossible stature (sitting, kneeling): keep the profile's height

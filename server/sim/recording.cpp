@@ -282,7 +282,7 @@ bool RecordReader::next(RecordEvent& e) {
 }
 
 ReplayResult replay_recording(const std::string& path, const std::string& frames_out,
-                              bool frame_debug) {
+                              bool frame_debug, const core::MotionDatabase* motion_database) {
   ReplayResult result;
   RecordReader reader;
   if (!reader.open(path, result.error))
@@ -301,6 +301,7 @@ ReplayResult replay_recording(const std::string& path, const std::string& frames
   options.solve_threads = 1;
   options.max_room_size = 255;
   options.frame_debug = frame_debug;
+  options.motion_database = motion_database;
   Hub hub(options, metrics);
 
   std::uint64_t produced_hash = 0, produced_size = 0;

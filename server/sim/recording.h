@@ -91,8 +91,10 @@ struct ReplayResult {
 
 /// Plays a recording through a fresh Hub (same tick code, no network, no clock), compares every
 /// frame's hash with the recorded one, and optionally writes the frames (u32 size + bytes each).
-/// `frame_debug` must match the recording server's --frame-debug for the frames to match.
+/// `frame_debug` must match the recording server's --frame-debug, and `motion_database` its gait
+/// (null: the rule gait; else a database built from the same clips), for the frames to match.
 ReplayResult replay_recording(const std::string& path, const std::string& frames_out,
-                              bool frame_debug = false);
+                              bool frame_debug = false,
+                              const core::MotionDatabase* motion_database = nullptr);
 
 }  // namespace embody::server

@@ -18,3 +18,5 @@ gtest_discover_tests(embody_core_tests DISCOVERY_TIMEOUT 60)
 
 # core/mocap's tests: their own executable, as embody_mocap is its own library.
 add_subdirectory(mocap)
+# core/motion_db's tests likewise.
+add_subdirectory(motion_db)

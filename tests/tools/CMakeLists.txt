@@ -29,7 +29,7 @@ if(TARGET embody-eval)
   gtest_discover_tests(eval_accuracy_test DISCOVERY_TIMEOUT 60)
 
   # The solver driver's measured-body protocol (embody-eval --body measured).
-  add_executable(eval_solve_test solve_test.cpp match_database_test.cpp)
+  add_executable(eval_solve_test solve_test.cpp)
   target_link_libraries(eval_solve_test PRIVATE embody_eval_solve embody_test_support)
   target_include_directories(eval_solve_test PRIVATE ${EMBODY_TINY_BVH_DIR})
   gtest_discover_tests(eval_solve_test DISCOVERY_TIMEOUT 60)

@@ -13,8 +13,9 @@ target_link_libraries(embody_eval_lib PUBLIC embody_mocap glm::glm nlohmann_json
 target_compile_features(embody_eval_lib PUBLIC cxx_std_20)
 
 if(TARGET embody_core)
-  add_library(embody_eval_solve STATIC src/solve.cpp src/match_database.cpp)
-  target_link_libraries(embody_eval_solve PUBLIC embody_eval_lib embody_core PRIVATE embody_options)
+  add_library(embody_eval_solve STATIC src/solve.cpp src/match_weights.cpp)
+  target_link_libraries(embody_eval_solve PUBLIC embody_eval_lib embody_core embody_motion_db
+                        PRIVATE embody_options)
 
   add_executable(embody-eval src/main.cpp)
   target_link_libraries(embody-eval PRIVATE embody_eval_solve embody_options)

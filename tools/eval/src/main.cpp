@@ -201,7 +201,7 @@ int main(int argc, char** argv) {
                                std::istreambuf_iterator<char>()};
         weights = match_weights_json(text);
       }
-      database = build_match_database(db_paths, db_excluded, tick_hz, weights, &used);
+      database = build_motion_database(db_paths, db_excluded, tick_hz, weights, &used);
     } catch (const std::exception& e) {
       std::cerr << "embody-eval: database: " << e.what() << "\n";
       return 2;

@@ -19,25 +19,6 @@ glm::dvec3 foot_point(const JointPositions& p, int foot) {
   return 0.5 * (p[kAnkle[foot]] + p[kToe[foot]]);
 }
 
-// The local ground level of a joint pair (left and right ankles, or toes) at each tick: the lower
-// of the two within +-window ticks. Captured floors drift by a few centimetres over a clip.
-std::vector<double> local_low(const std::vector<JointPositions>& body, std::size_t left,
-                              std::size_t right, std::size_t window) {
-  const std::size_t n = body.size();
-  std::vector<double> both(n);
-  for (std::size_t t = 0; t < n; ++t) {
-    both[t] = std::min(body[t][left].y, body[t][right].y);
-  }
-  std::vector<double> low(n);
-  for (std::size_t t = 0; t < n; ++t) {
-    const std::size_t a = t > window ? t - window : 0;
-    const std::size_t b = std::min(n, t + window + 1);
-    low[t] = *std::min_element(both.begin() + static_cast<std::ptrdiff_t>(a),
-                               both.begin() + static_cast<std::ptrdiff_t>(b));
-  }
-  return low;
-}
-
 // The joint's resting height: the 10th percentile of its height over the first second.
 double rest_height(const std::vector<JointPositions>& body, std::size_t joint, double tick_hz) {
   const std::size_t n = std::clamp<std::size_t>(static_cast<std::size_t>(tick_hz), 1, body.size());
@@ -48,37 +29,6 @@ double rest_height(const std::vector<JointPositions>& body, std::size_t joint, d
   const std::size_t k = n / 10;
   std::nth_element(y.begin(), y.begin() + static_cast<std::ptrdiff_t>(k), y.end());
   return y[k];
-}
-
-double horizontal_speed(const std::vector<JointPositions>& body, std::size_t t, std::size_t joint,
-                        double tick_hz) {
-  if (body.size() < 2) {
-    return 0.0;
-  }
-  const std::size_t a = t == 0 ? 0 : t - 1;
-  const std::size_t b = std::min(t + 1, body.size() - 1);
-  return horizontal_length(body[b][joint] - body[a][joint]) * tick_hz / static_cast<double>(b - a);
-}
-
-// Flips runs shorter than min_run ticks (first short gaps in contact, then short contacts).
-void remove_short_runs(std::vector<bool>& v, std::size_t min_run, bool value) {
-  std::size_t i = 0;
-  while (i < v.size()) {
-    if (v[i] != value) {
-      ++i;
-      continue;
-    }
-    std::size_t j = i;
-    while (j < v.size() && v[j] == value) {
-      ++j;
-    }
-    const bool bounded = i > 0 && j < v.size();
-    if (bounded && j - i < min_run) {
-      std::fill(v.begin() + static_cast<std::ptrdiff_t>(i),
-                v.begin() + static_cast<std::ptrdiff_t>(j), !value);
-    }
-    i = j;
-  }
 }
 
 double lateral_width(const JointPositions& p) {
@@ -185,31 +135,12 @@ double foot_slide_m_s(const std::vector<JointPositions>& body, const FootContact
 
 FootContacts detect_contacts(const std::vector<JointPositions>& body, double tick_hz,
                              const MetricOptions& options) {
-  FootContacts contacts;
-  if (body.empty()) {
-    return contacts;
-  }
-  const auto min_run =
-      std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(options.min_run_s * tick_hz)));
-  const auto window = static_cast<std::size_t>(std::lround(options.ground_window_s * tick_hz));
-  const std::vector<double> ankle_low = local_low(body, kLeftAnkle, kRightAnkle, window);
-  const std::vector<double> toe_low = local_low(body, kLeftToe, kRightToe, window);
-  for (int foot = 0; foot < 2; ++foot) {
-    std::vector<bool>& c = contacts[static_cast<std::size_t>(foot)];
-    c.resize(body.size());
-    for (std::size_t t = 0; t < body.size(); ++t) {
-      const bool toe_down =
-          body[t][kToe[foot]].y - toe_low[t] < options.contact_height_m &&
-          horizontal_speed(body, t, kToe[foot], tick_hz) < options.contact_speed_mps;
-      const bool ankle_down =
-          body[t][kAnkle[foot]].y - ankle_low[t] < options.contact_height_m &&
-          horizontal_speed(body, t, kAnkle[foot], tick_hz) < options.contact_speed_mps;
-      c[t] = toe_down || ankle_down;
-    }
-    remove_short_runs(c, min_run, false);
-    remove_short_runs(c, min_run, true);
-  }
-  return contacts;
+  ContactOptions contact;
+  contact.height_m = options.contact_height_m;
+  contact.ground_window_s = options.ground_window_s;
+  contact.speed_mps = options.contact_speed_mps;
+  contact.min_run_s = options.min_run_s;
+  return mocap::detect_contacts(body, tick_hz, contact);
 }
 
 std::vector<Step> find_steps(const std::vector<JointPositions>& body, const FootContacts& contacts,

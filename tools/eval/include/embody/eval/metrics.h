@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "embody/eval/mocap.h"
+#include "embody/mocap/contacts.h"
 
 namespace embody::eval {
 
@@ -35,10 +36,9 @@ struct MetricOptions {
   double touchdown_window_s = 0.5;
 };
 
-using FootContacts = std::array<std::vector<bool>, 2>;  // [0] left, [1] right, per tick
-
+// mocap::detect_contacts with the contact fields of `options` (one definition of contact).
 FootContacts detect_contacts(const std::vector<JointPositions>& body, double tick_hz,
-                             const MetricOptions& options = {});
+                             const MetricOptions& options);
 
 // Per foot and tick: on the floor by MetricOptions::floor_height_m and floor_min_run_s.
 FootContacts detect_on_floor(const std::vector<JointPositions>& body, double tick_hz,

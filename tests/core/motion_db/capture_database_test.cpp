@@ -1,14 +1,16 @@
-// tools/eval's match database builder: subjects from file names, and a capture's frames in the
-// HMD's heading space, in eye heights.
-#include "embody/eval/match_database.h"
+// The database built from captures: subjects from file names, and a capture's frames in the HMD's
+// heading space, in eye heights.
+#include "embody/motion_db/capture_database.h"
 
 #include <gtest/gtest.h>
 
 #include "embody/core/match_features.h"
 #include "tiny_bvh.h"
 
-namespace embody::eval {
+namespace embody::motion_db {
 namespace {
+
+using namespace embody::mocap;
 
 TEST(MatchDatabase, TheSubjectIsTheThreeDigitsAfterTheConvertersPrefix) {
   EXPECT_EQ(subject_of("data/mocap/cc_007_06_walk.bvh"), "007");
@@ -19,8 +21,8 @@ TEST(MatchDatabase, TheSubjectIsTheThreeDigitsAfterTheConvertersPrefix) {
 }
 
 TEST(MatchDatabase, ACapturesFramesAreStoredInEyeHeightsUnderTheHmd) {
-  const Capture capture =
-      load_capture(parse_bvh(testing::mb_clip_with_tpose(120, 0.0), "t"), "t", CaptureOptions{});
+  const Capture capture = load_capture(parse_bvh(mocap::testing::mb_clip_with_tpose(120, 0.0), "t"),
+                                       "t", CaptureOptions{});
   core::MotionDatabaseBuilder builder;
   add_capture(capture, builder);
   ASSERT_EQ(builder.frame_count(), int(capture.joints.size()));
@@ -44,4 +46,4 @@ TEST(MatchDatabase, ACapturesFramesAreStoredInEyeHeightsUnderTheHmd) {
 }
 
 }  // namespace
-}  // namespace embody::eval
+}  // namespace embody::motion_db

@@ -1,20 +1,20 @@
-#include "embody/eval/match_database.h"
+// Captured clips into the match gait's database (capture_database.h).
+#include "embody/motion_db/capture_database.h"
 
 #include <algorithm>
 #include <array>
 #include <filesystem>
 #include <system_error>
 
-#include <stdexcept>
-
 #include <glm/geometric.hpp>
-#include <nlohmann/json.hpp>
 
 #include "embody/core/match_features.h"
-#include "embody/eval/metrics.h"
-#include "embody/eval/mocap.h"
+#include "embody/mocap/bvh.h"
+#include "embody/mocap/contacts.h"
 
-namespace embody::eval {
+namespace embody::motion_db {
+
+using namespace embody::mocap;
 namespace {
 
 glm::vec3 to_float(const glm::dvec3& v) {
@@ -100,37 +100,11 @@ void add_capture(const Capture& capture, core::MotionDatabaseBuilder& builder, i
   builder.add_clip(features, poses, group);
 }
 
-core::MatchFeatureWeights match_weights_json(std::string_view json_text) {
-  const nlohmann::json doc = nlohmann::json::parse(json_text, nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded() || !doc.is_object()) {
-    throw std::runtime_error("database weights must be a JSON object of group: weight");
-  }
-  core::MatchFeatureWeights w;
-  const std::pair<const char*, float*> fields[] = {
-      {"head_height", &w.head_height},     {"head_velocity", &w.head_velocity},
-      {"yaw_rate", &w.yaw_rate},           {"hands", &w.hands},
-      {"hand_velocity", &w.hand_velocity}, {"feet", &w.feet}};
-  for (const auto& [name, value] : doc.items()) {
-    bool known = false;
-    for (const auto& [field, target] : fields) {
-      if (name == field && value.is_number() && value.get<double>() >= 0.0) {
-        *target = value.get<float>();
-        known = true;
-      }
-    }
-    if (!known) {
-      throw std::runtime_error("database weight '" + name +
-                               "' is not a group name with a weight >= 0");
-    }
-  }
-  return w;
-}
-
-core::MotionDatabaseStorage build_match_database(const std::vector<std::string>& paths,
-                                                 const std::vector<std::string>& exclude_subjects,
-                                                 double tick_hz,
-                                                 const core::MatchFeatureWeights& weights,
-                                                 std::vector<std::string>* used) {
+core::MotionDatabaseStorage build_motion_database(const std::vector<std::string>& paths,
+                                                  const std::vector<std::string>& exclude_subjects,
+                                                  double tick_hz,
+                                                  const core::MatchFeatureWeights& weights,
+                                                  std::vector<std::string>* used) {
   std::vector<std::string> files;
   for (const std::string& path : paths) {
     std::error_code error;
@@ -161,4 +135,4 @@ core::MotionDatabaseStorage build_match_database(const std::vector<std::string>&
   return builder.build(weights, static_cast<float>(tick_hz));
 }
 
-}  // namespace embody::eval
+}  // namespace embody::motion_db
