@@ -3,6 +3,9 @@ add_library(embody_core STATIC
   src/balance.cpp
   src/body_profile.cpp
   src/body_solver.cpp
+  src/gait.cpp
+  src/gait_timing.cpp
+  src/limbs.cpp
   src/match_features.cpp
   src/match_gait.cpp
   src/motion_database.cpp

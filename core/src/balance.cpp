@@ -61,4 +61,19 @@ float step_speed_modifier(float step_length_m, float hmd_speed_mps, float step_l
   return std::max(modifier, 1.f / max_step_duration_s);
 }
 
+BalanceState measure_balance(const glm::vec3& com_ws, const glm::vec3& cop_ws,
+                             const glm::vec3& heading_ws, float ground_y_m,
+                             float theta_trigger_rad) {
+  BalanceState b;
+  b.com_ws = com_ws;
+  b.cop_ws = cop_ws;
+  b.q_ws = {com_ws.x, ground_y_m, com_ws.z};
+  // Algorithm 1 line 1: θ = angle between COP->COM and the inverse of gravity.
+  b.theta_rad = angle_from_up(com_ws - cop_ws);
+  // Line 2: φ = signed angle from ImF (HMD forward on the ground) to ImD (COP -> Q).
+  b.phi_rad = signed_angle_about_up(heading_ws, b.q_ws - cop_ws);
+  b.imbalanced = b.theta_rad > theta_trigger_rad;
+  return b;
+}
+
 }  // namespace embody::core

@@ -39,4 +39,20 @@ glm::vec3 quadratic_bezier(const glm::vec3& p0, const glm::vec3& p1, const glm::
 float step_speed_modifier(float step_length_m, float hmd_speed_mps, float step_length_factor,
                           float hmd_speed_factor, float max_step_duration_s);
 
+// What the balance test reads from a posed body (§2.1-2.3, Algorithm 1 lines 1-3).
+struct BalanceState {
+  glm::vec3 com_ws{0.f};    // centre of mass
+  glm::vec3 cop_ws{0.f};    // centre of pressure: the feet's midpoint on the ground
+  glm::vec3 q_ws{0.f};      // the COM on the ground
+  float theta_rad = 0.f;    // angle(COP -> COM, up)
+  float phi_rad = 0.f;      // signed angle from ImF (the body's heading) to ImD (COP -> Q)
+  bool imbalanced = false;  // theta_rad > theta_trigger_rad
+};
+
+// θ, φ, Q and the imbalance flag for the COM and COP (world space) of a body facing the unit
+// horizontal `heading_ws`, on a floor at `ground_y_m`.
+BalanceState measure_balance(const glm::vec3& com_ws, const glm::vec3& cop_ws,
+                             const glm::vec3& heading_ws, float ground_y_m,
+                             float theta_trigger_rad);
+
 }  // namespace embody::core
