@@ -3,6 +3,8 @@ add_executable(embody_core_tests
   balance_test.cpp
   body_profile_test.cpp
   body_solver_test.cpp
+  gait_test.cpp
+  limbs_test.cpp
   match_features_test.cpp
   match_gait_test.cpp
   motion_database_test.cpp
