@@ -81,6 +81,7 @@ bool load_motion_database(const Config& config, embody::core::MotionDatabaseStor
       .kv("clips", used.size())
       .kv("frames", storage.poses.size())
       .kv("bytes", storage.bytes())
+      .kv("search_variance_kept", static_cast<double>(storage.search_variance_kept))
       .kv("build_ms", static_cast<std::int64_t>(ms))
       .kv("gait", "match");
   return true;

@@ -17,6 +17,7 @@
 #include <string>
 #include <string_view>
 
+#include "embody/core/motion_database.h"
 #include "embody/proto/messages.h"
 
 namespace embody::server {

@@ -29,6 +29,17 @@ TEST(Config, FlagsOverrideEnvironmentWhichOverridesDefaults) {
   EXPECT_EQ(c.demo_bots, 3);
 }
 
+TEST(Config, TheGaitIsAutoByDefaultAndOnlyAutoMatchOrRules) {
+  const char* none[] = {"embody-server"};
+  EXPECT_EQ(load_config(1, none, no_env).gait, "auto");
+  for (const char* gait : {"auto", "match", "rules"}) {
+    const char* argv[] = {"embody-server", "--gait", gait};
+    EXPECT_NO_THROW(load_config(3, argv, no_env).validate()) << gait;
+  }
+  const char* bad[] = {"embody-server", "--gait", "physics"};
+  EXPECT_THROW(load_config(3, bad, no_env).validate(), ConfigError);
+}
+
 TEST(Config, JsonFileSitsBetweenDefaultsAndEnvironment) {
   const char* path = "/tmp/embody-config-test.json";
   std::ofstream(path)

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <set>
 
+#include "embody/motion_db/capture_database.h"
 #include "embody/proto/binary.h"
 #include "embody/proto/text.h"
 #include "sim/recording.h"
@@ -277,6 +278,48 @@ TEST(Recording, ARecordedRoomReplaysToBitIdenticalFrames) {
   EXPECT_EQ(r.frames, 200u);
   EXPECT_EQ(r.mismatches, 0u);
   std::filesystem::remove_all(dir);
+}
+
+// A room recorded with the match gait: its frames come back bit for bit only when the replay has
+// the same database, so the recording really ran the match gait (and the replay can check it).
+TEST(Recording, AMatchGaitRoomReplaysWithTheSameDatabaseOnly) {
+  const core::MotionDatabaseStorage storage =
+      motion_db::build_motion_database({EMBODY_MOCAP_DIR}, {}, 60.0);
+  const core::MotionDatabase db = storage.view();
+  ASSERT_TRUE(core::valid(db));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("embody-match-recording-test-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  {
+    Metrics metrics;
+    HubOptions options;
+    options.solve_threads = 1;
+    options.record_dir = dir.string();
+    options.motion_database = &db;
+    Hub hub(options, metrics);
+    EXPECT_NE(hub.rooms_json().find("\"gait\":\"match\""), std::string::npos);
+    std::shared_ptr<AvatarSlot> a;
+    hub.join({"rec", "a", {}}, {}, a);
+    for (std::uint32_t t = 0; t < 240; ++t) {
+      a->post(standing(t + 1, 0.f));  // walks forward 0.12 m/s
+      hub.run_tick(t);
+    }
+    hub.stop();
+  }
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    files.push_back(e.path());
+  ASSERT_EQ(files.size(), 1u);
+  const ReplayResult same = replay_recording(files[0].string(), "", false, &db);
+  EXPECT_TRUE(same.error.empty()) << same.error;
+  EXPECT_EQ(same.frames, 240u);
+  EXPECT_EQ(same.mismatches, 0u);
+  const ReplayResult rules = replay_recording(files[0].string(), "");
+  EXPECT_GT(rules.mismatches, 0u);  // the rule gait solves other legs
+  std::filesystem::remove_all(dir);
+  Metrics metrics;
+  EXPECT_NE(Hub(HubOptions{}, metrics).rooms_json().find("\"gait\":\"rules\""), std::string::npos);
 }
 
 }  // namespace

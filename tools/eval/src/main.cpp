@@ -4,6 +4,7 @@
 //               [--tick-hz HZ] [--json FILE] [--dump FILE.csv] CLIP.bvh...
 #include <cstdlib>
 #include <exception>
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -207,7 +208,9 @@ int main(int argc, char** argv) {
       return 2;
     }
     std::cerr << "embody-eval: match database: " << used.size() << " clips, "
-              << database.poses.size() << " frames, " << database.bytes() << " bytes\n";
+              << database.poses.size() << " frames, " << database.bytes() << " bytes, search space "
+              << embody::core::kMatchSearchDims << " dimensions keeping "
+              << std::lround(100.0 * database.search_variance_kept) << " % of the variance\n";
     for (const std::string& path : files) {
       for (const std::string& clip : used) {
         if (subject_of(clip) == subject_of(path)) {
