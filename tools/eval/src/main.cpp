@@ -2,9 +2,9 @@
 //
 //   embody-eval [--mode statue|seed|embody|match] [--db PATH... --db-exclude-subject NNN]
 //               [--tick-hz HZ] [--json FILE] [--dump FILE.csv] CLIP.bvh...
+#include <cmath>
 #include <cstdlib>
 #include <exception>
-#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <iterator>
