@@ -68,7 +68,7 @@ TEST(Metrics, AreZeroForAPerfectSolve) {
 
 TEST(Metrics, ContactsFollowStanceAndStepsAreCounted) {
   const auto body = walk(300);  // 5 s: the left foot swings at 0.5-1, 1.5-2, ... s
-  const FootContacts c = detect_contacts(body, kHz);
+  const FootContacts c = detect_contacts(body, kHz, MetricOptions{});
   EXPECT_TRUE(c[0][15]);   // 0.25 s: left stance
   EXPECT_FALSE(c[0][45]);  // 0.75 s: left mid-swing
   EXPECT_FALSE(c[1][15]);  // right mid-swing
