@@ -2,6 +2,7 @@
 //
 //   embody-eval [--mode statue|seed|embody|match] [--db PATH... --db-exclude-subject NNN]
 //               [--tick-hz HZ] [--json FILE] [--dump FILE.csv] CLIP.bvh...
+#include <cmath>
 #include <cstdlib>
 #include <exception>
 #include <fstream>
@@ -201,13 +202,15 @@ int main(int argc, char** argv) {
                                std::istreambuf_iterator<char>()};
         weights = match_weights_json(text);
       }
-      database = build_match_database(db_paths, db_excluded, tick_hz, weights, &used);
+      database = build_motion_database(db_paths, db_excluded, tick_hz, weights, &used);
     } catch (const std::exception& e) {
       std::cerr << "embody-eval: database: " << e.what() << "\n";
       return 2;
     }
     std::cerr << "embody-eval: match database: " << used.size() << " clips, "
-              << database.poses.size() << " frames, " << database.bytes() << " bytes\n";
+              << database.poses.size() << " frames, " << database.bytes() << " bytes, search space "
+              << embody::core::kMatchSearchDims << " dimensions keeping "
+              << std::lround(100.0 * database.search_variance_kept) << " % of the variance\n";
     for (const std::string& path : files) {
       for (const std::string& clip : used) {
         if (subject_of(clip) == subject_of(path)) {
