@@ -6,6 +6,7 @@ add_library(embody_sim STATIC
   sim/log.cpp
   sim/metrics.cpp
   sim/pose_guard.cpp
+  sim/rate_budget.cpp
   sim/hub.cpp
   sim/hub_tick.cpp
   sim/recording.cpp

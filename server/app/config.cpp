@@ -105,6 +105,9 @@ const std::vector<Option>& options() {
       {"port-file", "FILE", "write the bound port to FILE once listening", EMBODY_STR(port_file)},
       {"web-root", "DIR", "serve static files from DIR at / (e.g. clients/web/dist)",
        EMBODY_STR(web_root)},
+      {"metrics-listen", "HOST:PORT",
+       "serve /metrics (and /healthz, /readyz) on this plain-HTTP address only, not on --port",
+       EMBODY_STR(metrics_listen)},
       {"tls-cert", "FILE", "PEM certificate chain; with --tls-key serves https:// and wss://",
        EMBODY_STR(tls_cert)},
       {"tls-key", "FILE", "PEM private key for --tls-cert", EMBODY_STR(tls_key)},
@@ -137,6 +140,11 @@ const std::vector<Option>& options() {
        EMBODY_INT(solve_threads, int)},
       {"io-threads", "N", "network threads (1..8)", EMBODY_INT(io_threads, int)},
       {"max-connections", "N", "WebSocket sessions at once", EMBODY_INT(max_connections, int)},
+      {"max-pending", "N", "connections accepted but not joined yet, in all",
+       EMBODY_INT(max_pending, int)},
+      {"max-pending-per-address", "N",
+       "connections accepted but not joined yet, from one source address",
+       EMBODY_INT(max_pending_per_address, int)},
       {"max-rooms", "N", "rooms at once", EMBODY_INT(max_rooms, int)},
       {"max-room-size", "N", "avatars per room", EMBODY_INT(max_room_size, int)},
       {"record", "DIR", "record every room's input stream into DIR", EMBODY_STR(record_dir)},
@@ -151,6 +159,12 @@ const std::vector<Option>& options() {
        EMBODY_INT(read_message_max, std::uint32_t)},
       {"pose-rate-hz", "HZ", "sustained poses per second per connection", EMBODY_DBL(pose_rate_hz)},
       {"pose-burst", "N", "pose rate limiter burst (token bucket depth)", EMBODY_DBL(pose_burst)},
+      {"control-rate-hz", "HZ",
+       "sustained control messages (join, calibrate, leave, ping, bad text) per second per "
+       "connection",
+       EMBODY_DBL(control_rate_hz)},
+      {"control-burst", "N", "control-message rate limiter burst (its own token bucket)",
+       EMBODY_DBL(control_burst)},
       {"send-buffer-bytes", "BYTES", "SO_SNDBUF of each client socket (bounds memory per client)",
        EMBODY_INT(send_buffer_bytes, int)},
       {"stall-timeout-ms", "MS", "disconnect a client whose socket accepts nothing for MS",
@@ -209,6 +223,18 @@ void Config::validate() const {
     throw ConfigError("--io-threads must be 1..8");
   if (max_connections < 1)
     throw ConfigError("--max-connections must be positive");
+  if (max_pending < 1 || max_pending_per_address < 1 || max_pending_per_address > max_pending)
+    throw ConfigError("--max-pending must be >= 1, --max-pending-per-address 1..--max-pending");
+  if (!metrics_listen.empty()) {
+    const auto colon = metrics_listen.rfind(':');
+    const std::string port_text =
+        colon == std::string::npos ? "" : metrics_listen.substr(colon + 1);
+    if (colon == 0 || port_text.empty() || port_text.size() > 5 ||
+        port_text.find_first_not_of("0123456789") != std::string::npos ||
+        std::stoul(port_text) > 65535) {
+      throw ConfigError("--metrics-listen must be HOST:PORT");
+    }
+  }
   if (max_rooms < 1)
     throw ConfigError("--max-rooms must be positive");
   if (max_room_size < 1 || max_room_size > 64)
@@ -218,6 +244,9 @@ void Config::validate() const {
   }
   if (!(pose_rate_hz > 0) || !(pose_burst >= 1)) {
     throw ConfigError("--pose-rate-hz must be > 0 and --pose-burst >= 1");
+  }
+  if (!(control_rate_hz > 0) || !(control_burst >= 1)) {
+    throw ConfigError("--control-rate-hz must be > 0 and --control-burst >= 1");
   }
   if (send_buffer_bytes < 4096)
     throw ConfigError("--send-buffer-bytes must be >= 4096");

@@ -19,9 +19,12 @@ struct Config {
   std::uint16_t port = 8080;  ///< 0 picks an ephemeral port (see port_file)
   std::string port_file;      ///< written with the bound port once listening
   std::string web_root;       ///< static files served at `/` (e.g. clients/web/dist)
-  std::string tls_cert;       ///< PEM certificate chain; with tls_key enables wss:// / https://
-  std::string tls_key;        ///< PEM private key
-  std::string token_secret;   ///< HMAC-SHA256 join-token secret; tokens required when set
+  /// "HOST:PORT" of a second, plain-HTTP listener for /metrics, /healthz and /readyz only; when
+  /// set, the main port does not serve /metrics. Empty: none.
+  std::string metrics_listen;
+  std::string tls_cert;      ///< PEM certificate chain; with tls_key enables wss:// / https://
+  std::string tls_key;       ///< PEM private key
+  std::string token_secret;  ///< HMAC-SHA256 join-token secret; tokens required when set
   bool allow_insecure_public = false;  ///< allow a non-loopback listen address without a secret
   std::vector<std::string> allowed_origins;  ///< exact Origin values; empty = loopback origins only
   bool conformance = false;                  ///< test profile: echo WebSocket at /conformance/echo
@@ -32,6 +35,8 @@ struct Config {
   int solve_threads = 2;  ///< threads that solve avatars (tick thread included), 1..8
   int io_threads = 1;     ///< network threads, 1..8
   int max_connections = 4096;
+  int max_pending = 512;             ///< connections accepted but not joined yet, in all
+  int max_pending_per_address = 32;  ///< the same, from one source address
   int max_rooms = 1024;
   int max_room_size = 32;         ///< at most proto::kMaxAvatarsPerFrame (64)
   std::string record_dir;         ///< write each room's input stream here
@@ -45,9 +50,11 @@ struct Config {
   std::uint32_t read_message_max = 4096;  ///< bytes; larger messages close with 1009
   double pose_rate_hz = 120.0;            ///< sustained poses per second per connection
   double pose_burst = 30.0;               ///< token-bucket depth
-  int send_buffer_bytes = 131072;         ///< SO_SNDBUF per socket: bounds kernel memory per client
-  int stall_timeout_ms = 3000;            ///< a write pending this long disconnects the reader
-  int idle_timeout_s = 30;                ///< joined but no pose for this long: close 4902
+  double control_rate_hz = 10.0;   ///< sustained control messages (text but JSON poses) per second
+  double control_burst = 20.0;     ///< their token-bucket depth (separate from the poses')
+  int send_buffer_bytes = 131072;  ///< SO_SNDBUF per socket: bounds kernel memory per client
+  int stall_timeout_ms = 3000;     ///< a write pending this long disconnects the reader
+  int idle_timeout_s = 30;         ///< joined but no pose for this long: close 4902
   int handshake_timeout_s = 10;
   int join_timeout_s = 5;       ///< a session must join within this time
   double max_speed_mps = 12.0;  ///< faster tracked-device motion is an impossible jump

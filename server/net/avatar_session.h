@@ -25,6 +25,7 @@
 #include "net/shared_state.h"
 #include "sim/hub.h"
 #include "sim/pose_guard.h"
+#include "sim/rate_budget.h"
 
 namespace embody::server {
 
@@ -39,12 +40,17 @@ class AvatarSession : public MemberSink,
   /// After close() the TCP connection is dropped this long later, whether or not the peer
   /// completed the closing handshake.
   static constexpr std::chrono::milliseconds kCloseGrace{1500};
+  /// Undecodable text messages in a row that close the session with 4000 (protocol error).
+  static constexpr int kMaxBadMessagesInARow = 20;
 
   /// `stream` is connected and past any TLS handshake; `lane` is the index of the network thread
   /// whose io_context runs its executor. `query_token` is the upgrade URL's ?token= (used when a
-  /// join carries none); `select_subprotocol`: answer the upgrade with proto::kSubprotocol.
+  /// join carries none). The upgrade was checked to offer proto::kSubprotocol, which the answer
+  /// selects.
+  /// `pending` is the connection's slot among those not joined yet (null: not counted); it is
+  /// released once the join succeeds.
   AvatarSession(Stream&& stream, std::size_t lane, SharedState& state, std::string query_token,
-                std::string peer, bool select_subprotocol);
+                std::string peer, std::unique_ptr<PendingSlot> pending = nullptr);
   ~AvatarSession() override;
   AvatarSession(const AvatarSession&) = delete;
   AvatarSession& operator=(const AvatarSession&) = delete;
@@ -74,6 +80,9 @@ class AvatarSession : public MemberSink,
   // Incoming.
   void do_read();
   void on_read(beast::error_code ec, std::size_t bytes);
+  /// Applies a rate budget's verdict: true to go on; otherwise counts `rejected{rate_limited}`
+  /// and sends rate_limited (`what`), or closes with 4100 on a flood.
+  bool admit(RateVerdict verdict, LabeledCounter& rejected, std::string_view what);
   void on_binary(std::span<const std::uint8_t> bytes, double now);
   void handle_check(const PoseCheck& check, const proto::PoseMessage& pose);
   void on_text(std::string_view text, double now);
@@ -93,7 +102,10 @@ class AvatarSession : public MemberSink,
   void on_write(beast::error_code ec, std::size_t bytes);
 
   // Closing.
+  /// Stops frames, leaves the room and closes with `code` once the control messages already
+  /// queued (such as the error that explains the close) are written.
   void close(std::uint16_t code, std::string_view reason);
+  void send_close();
   void drop_connection();
   void leave_room();
   void finish();
@@ -102,13 +114,14 @@ class AvatarSession : public MemberSink,
   const std::size_t lane_;
   SharedState& state_;
   PoseGuard guard_;
+  RateBudget control_budget_;  // control messages: separate from the poses' budget in guard_
   beast::flat_buffer rbuf_;
   Timer watch_timer_;
   Timer close_timer_;
   std::string query_token_;
   std::string user_;  // the token's user once joined (tokens enabled), else empty
   std::string peer_;
-  bool select_subprotocol_;
+  std::unique_ptr<PendingSlot> pending_;
   std::shared_ptr<AvatarSlot> slot_;
   std::deque<SharedText> controls_;
   SharedBytes pending_frame_;
@@ -118,6 +131,8 @@ class AvatarSession : public MemberSink,
   bool closing_ = false;
   bool accepted_ = false;
   bool finished_ = false;
+  bool close_sent_ = false;
+  websocket::close_reason close_reason_;
   SteadyClock::time_point write_started_{};
   SteadyClock::time_point opened_{};
   SteadyClock::time_point last_pose_{};

@@ -7,6 +7,7 @@
 #include <boost/asio/post.hpp>
 
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <utility>
 
@@ -26,21 +27,29 @@ inline PoseGuardLimits make_limits(const Config& c) {
   return l;
 }
 
+inline RateBudgetLimits control_limits(const Config& c) {
+  RateBudgetLimits l;
+  l.rate_hz = c.control_rate_hz;
+  l.burst = c.control_burst;
+  return l;
+}
+
 }  // namespace avatar_session_detail
 
 template <class Stream>
 AvatarSession<Stream>::AvatarSession(Stream&& stream, std::size_t lane, SharedState& state,
                                      std::string query_token, std::string peer,
-                                     bool select_subprotocol)
+                                     std::unique_ptr<PendingSlot> pending)
     : ws_(std::move(stream)),
       lane_(lane),
       state_(state),
       guard_(avatar_session_detail::make_limits(state.config())),
+      control_budget_(avatar_session_detail::control_limits(state.config())),
       watch_timer_(ws_.get_executor()),
       close_timer_(ws_.get_executor()),
       query_token_(std::move(query_token)),
       peer_(std::move(peer)),
-      select_subprotocol_(select_subprotocol) {}
+      pending_(std::move(pending)) {}
 
 template <class Stream>
 AvatarSession<Stream>::~AvatarSession() {
@@ -60,11 +69,9 @@ void AvatarSession<Stream>::run(http::request<http::string_body> req) {
   timeout.idle_timeout = websocket::stream_base::none();
   timeout.keep_alive_pings = false;
   ws_.set_option(timeout);
-  const bool select = select_subprotocol_;
-  ws_.set_option(websocket::stream_base::decorator([select](websocket::response_type& res) {
+  ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
     res.set(http::field::server, "embody-server");
-    if (select)
-      res.set(http::field::sec_websocket_protocol, proto::kSubprotocol);
+    res.set(http::field::sec_websocket_protocol, proto::kSubprotocol);
   }));
   auto& lowest = beast::get_lowest_layer(ws_);
   if constexpr (requires { lowest.expires_never(); })
@@ -190,13 +197,15 @@ void AvatarSession<Stream>::queue_control(const SharedText& text) {
 template <class Stream>
 void AvatarSession<Stream>::slow_consumer() {
   Log(LogLevel::kWarn, "slow_consumer").kv("session", session_id_).kv("peer", peer_);
+  controls_.clear();  // a peer that does not read would never take them: close at once
   close(static_cast<std::uint16_t>(proto::CloseCode::kSlowConsumer), "not reading");
 }
 
 template <class Stream>
 void AvatarSession<Stream>::do_write() {
-  if (closing_) {
+  if (closing_ && controls_.empty()) {
     writing_ = false;
+    send_close();  // after the control messages queued before the close (an error, say)
     return;
   }
   if (!controls_.empty()) {
@@ -249,8 +258,7 @@ void AvatarSession<Stream>::close(std::uint16_t code, std::string_view reason) {
   closing_ = true;
   close_code_ = code;
   state_.metrics().closes.add(std::to_string(code));
-  pending_frame_.reset();
-  controls_.clear();
+  pending_frame_.reset();  // the control messages already queued (an error) still go first
   leave_room();
   watch_timer_.cancel();
   // A peer that does not read never completes the closing handshake: drop the TCP connection
@@ -260,9 +268,18 @@ void AvatarSession<Stream>::close(std::uint16_t code, std::string_view reason) {
     if (!e)
       self->drop_connection();
   });
-  websocket::close_reason cr(static_cast<websocket::close_code>(code),
-                             std::string(reason.substr(0, 120)));
-  ws_.async_close(cr, [self = this->shared_from_this()](beast::error_code) {});
+  close_reason_ = websocket::close_reason(static_cast<websocket::close_code>(code),
+                                          std::string(reason.substr(0, 120)));
+  if (!writing_)
+    send_close();  // otherwise on_write sends the queued controls, then the close
+}
+
+template <class Stream>
+void AvatarSession<Stream>::send_close() {
+  if (close_sent_)
+    return;
+  close_sent_ = true;
+  ws_.async_close(close_reason_, [self = this->shared_from_this()](beast::error_code) {});
 }
 
 template <class Stream>
@@ -293,6 +310,7 @@ void AvatarSession<Stream>::finish() {
   if (finished_)
     return;
   finished_ = true;
+  pending_.reset();
   leave_room();
   if (!user_.empty())
     state_.release_user(user_, session_id_);

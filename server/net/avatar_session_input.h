@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 #include <variant>
 
 #include "embody/proto/text.h"
@@ -13,6 +14,22 @@
 #include "sim/log.h"
 
 namespace embody::server {
+
+namespace avatar_session_detail {
+
+/// The close code Beast sent when it failed the connection on a read error, as the closes
+/// metric's label; empty when the error is not such a failure (a lost connection, say).
+inline std::string_view failed_close_code(beast::error_code ec) {
+  if (ec == websocket::error::message_too_big)
+    return "1009";  // read_message_max exceeded
+  if (ec == websocket::error::bad_frame_payload)
+    return "1007";  // a text message that is not UTF-8 (RFC 6455 §8.1)
+  if (ec.category() == make_error_code(websocket::error::bad_opcode).category())
+    return "1002";  // any other malformed frame: Beast fails it with a protocol error
+  return {};
+}
+
+}  // namespace avatar_session_detail
 
 template <class Stream>
 void AvatarSession<Stream>::do_read() {
@@ -29,12 +46,17 @@ void AvatarSession<Stream>::on_read(beast::error_code ec, std::size_t bytes) {
       if (!closing_)
         metrics.closes.add(std::to_string(code));
       closing_ = true;
-    } else if (ec == websocket::error::message_too_big) {
-      // Beast has already sent close 1009 (read_message_max exceeded).
+    } else if (const std::string_view failed = avatar_session_detail::failed_close_code(ec);
+               !failed.empty()) {
+      // Beast has failed the connection and sent this close itself (a message above
+      // read_message_max, a text message that is not UTF-8, a malformed frame).
       if (!closing_)
-        metrics.closes.add("1009");
+        metrics.closes.add(failed);
       closing_ = true;
-      Log(LogLevel::kInfo, "ws_message_too_big").kv("session", session_id_);
+      Log(LogLevel::kInfo, "ws_failed")
+          .kv("session", session_id_)
+          .kv("code", failed)
+          .kv("error", ec.message());
     } else if (!closing_) {
       metrics.closes.add("abnormal");
     }
@@ -46,19 +68,14 @@ void AvatarSession<Stream>::on_read(beast::error_code ec, std::size_t bytes) {
   const auto data = rbuf_.cdata();
   if (!closing_) {
     const double now = monotonic_s();
-    bool rate_close = false;
-    if (!guard_.admit_message(now, rate_close)) {
-      metrics.poses_rejected.add("rate_limited");
-      if (rate_close) {
-        close(static_cast<std::uint16_t>(proto::CloseCode::kRateLimited),
-              "pose rate far above limit");
-      } else {
-        send_error(proto::ErrorCode::kRateLimited, "above the pose rate limit");
+    if (ws_.got_binary()) {
+      // Every binary message from a client is a pose (protocol.md §4): it spends the pose budget
+      // before it is decoded.
+      if (admit(guard_.admit_pose(now), metrics.poses_rejected, "above the pose rate limit")) {
+        on_binary(std::span<const std::uint8_t>(static_cast<const std::uint8_t*>(data.data()),
+                                                data.size()),
+                  now);
       }
-    } else if (ws_.got_binary()) {
-      on_binary(
-          std::span<const std::uint8_t>(static_cast<const std::uint8_t*>(data.data()), data.size()),
-          now);
     } else {
       on_text(std::string_view(static_cast<const char*>(data.data()), data.size()), now);
     }
@@ -68,8 +85,23 @@ void AvatarSession<Stream>::on_read(beast::error_code ec, std::size_t bytes) {
 }
 
 template <class Stream>
+bool AvatarSession<Stream>::admit(RateVerdict verdict, LabeledCounter& rejected,
+                                  std::string_view what) {
+  if (verdict == RateVerdict::kAdmitted)
+    return true;
+  rejected.add("rate_limited");
+  if (verdict == RateVerdict::kClose) {
+    close(static_cast<std::uint16_t>(proto::CloseCode::kRateLimited), "rate far above the limit");
+  } else {
+    send_error(proto::ErrorCode::kRateLimited, what);
+  }
+  return false;
+}
+
+template <class Stream>
 void AvatarSession<Stream>::on_binary(std::span<const std::uint8_t> bytes, double now) {
   if (!slot_) {
+    state_.metrics().poses_rejected.add("not_joined");
     send_error(proto::ErrorCode::kNotJoined, "join first");
     return;
   }
@@ -96,21 +128,34 @@ void AvatarSession<Stream>::handle_check(const PoseCheck& check, const proto::Po
 
 template <class Stream>
 void AvatarSession<Stream>::on_text(std::string_view text, double now) {
+  Metrics& metrics = state_.metrics();
   proto::ClientMessage message;
   const proto::DecodeError error = proto::decode_client_text(text, message);
+  // A JSON pose (one that decoded, or a joined session's text naming "pose" that did not) spends
+  // the pose budget; every other text message spends the control budget, so pings and poses
+  // never starve each other (protocol.md §8).
+  const bool pose = error == proto::DecodeError::kNone
+                        ? std::holds_alternative<proto::PoseMessage>(message)
+                        : slot_ && text.find("\"pose\"") != std::string_view::npos;
+  if (pose ? !admit(guard_.admit_pose(now), metrics.poses_rejected, "above the pose rate limit")
+           : !admit(control_budget_.admit(now), metrics.controls_rejected,
+                    "above the control message rate limit")) {
+    return;
+  }
   if (error != proto::DecodeError::kNone) {
-    if (error == proto::DecodeError::kBadVersion) {
-      send_error(proto::ErrorCode::kBadVersion, "unsupported protocol version");
-      close(static_cast<std::uint16_t>(proto::CloseCode::kUnsupportedVersion), "bad version");
-      return;
-    }
-    if (text.find("\"pose\"") != std::string_view::npos && slot_) {
+    if (pose) {
       // A JSON pose that failed decoding counts like a bad binary pose.
       proto::PoseMessage none;
       handle_check(guard_.reject_decode(error), none);
       return;
     }
-    if (++bad_messages_ >= 20) {
+    metrics.controls_rejected.add(proto::to_string(error));
+    if (error == proto::DecodeError::kBadVersion) {
+      send_error(proto::ErrorCode::kBadVersion, "unsupported protocol version");
+      close(static_cast<std::uint16_t>(proto::CloseCode::kUnsupportedVersion), "bad version");
+      return;
+    }
+    if (++bad_messages_ >= kMaxBadMessagesInARow) {
       close(static_cast<std::uint16_t>(proto::CloseCode::kProtocolError), "undecodable messages");
       return;
     }
@@ -123,8 +168,12 @@ void AvatarSession<Stream>::on_text(std::string_view text, double now) {
 
 template <class Stream>
 void AvatarSession<Stream>::on_message(proto::JoinMessage& m, double) {
-  if (slot_) {
+  if (joined_once_) {
+    // One join per connection (protocol.md §3): a client that joins again is confused about its
+    // state, so it is told and closed rather than left half-way.
+    state_.metrics().controls_rejected.add("already_joined");
     send_error(proto::ErrorCode::kAlreadyJoined, "already joined");
+    close(static_cast<std::uint16_t>(proto::CloseCode::kAlreadyJoined), "already joined");
     return;
   }
   std::string user;
@@ -162,6 +211,7 @@ void AvatarSession<Stream>::on_message(proto::JoinMessage& m, double) {
   }
   slot_ = std::move(slot);
   joined_once_ = true;
+  pending_.reset();  // joined: no longer counted against the pending caps
   if (!user.empty()) {
     // The token's user is the identity: a second connection replaces the first (4901).
     user_ = user;
@@ -178,6 +228,7 @@ void AvatarSession<Stream>::on_message(proto::JoinMessage& m, double) {
 template <class Stream>
 void AvatarSession<Stream>::on_message(proto::CalibrateMessage& m, double) {
   if (!slot_) {
+    state_.metrics().controls_rejected.add("not_joined");
     send_error(proto::ErrorCode::kNotJoined, "join first");
     return;
   }
@@ -196,6 +247,7 @@ void AvatarSession<Stream>::on_message(proto::LeaveMessage&, double) {
 template <class Stream>
 void AvatarSession<Stream>::on_message(proto::PoseMessage& m, double now) {
   if (!slot_) {
+    state_.metrics().poses_rejected.add("not_joined");
     send_error(proto::ErrorCode::kNotJoined, "join first");
     return;
   }

@@ -35,8 +35,14 @@ http::response<http::string_body> make_response(const http::request<http::string
 
 template <class Stream>
 HttpSession<Stream>::HttpSession(Stream&& stream, std::size_t lane, SharedState& state,
-                                 std::string peer)
-    : stream_(std::move(stream)), lane_(lane), state_(state), peer_(std::move(peer)) {}
+                                 std::string peer, HttpRole role,
+                                 std::unique_ptr<PendingSlot> pending)
+    : stream_(std::move(stream)),
+      lane_(lane),
+      state_(state),
+      peer_(std::move(peer)),
+      role_(role),
+      pending_(std::move(pending)) {}
 
 template <class Stream>
 void HttpSession<Stream>::run() {
@@ -100,8 +106,9 @@ void HttpSession<Stream>::upgrade(Request req) {
   const std::string target(req.target());
   const std::string_view path = path_of(target);
   // Autobahn clients (kosoku) connect to "/": in the test profile both paths echo.
-  const bool echo = config.conformance && (path == kEchoPath || path == "/");
-  if (!echo && path != proto::kEndpointPath) {
+  const bool echo =
+      role_ == HttpRole::kPublic && config.conformance && (path == kEchoPath || path == "/");
+  if (role_ != HttpRole::kPublic || (!echo && path != proto::kEndpointPath)) {
     refuse(req, http::status::not_found, "path", "no WebSocket endpoint here\n");
     return;
   }
@@ -120,14 +127,14 @@ void HttpSession<Stream>::upgrade(Request req) {
       return;
     }
   }
-  bool select = false;
-  if (auto it = req.find(http::field::sec_websocket_protocol); it != req.end()) {
-    if (!offers_subprotocol(std::string_view(it->value().data(), it->value().size()),
-                            proto::kSubprotocol)) {
-      refuse(req, http::status::bad_request, "subprotocol", "subprotocol embody.v1 required\n");
-      return;
-    }
-    select = true;
+  // The subprotocol names the major version (protocol.md §1): a handshake that offers none, or
+  // none this server speaks, is refused rather than guessed at.
+  const auto offered = req.find(http::field::sec_websocket_protocol);
+  if (offered == req.end() ||
+      !offers_subprotocol(std::string_view(offered->value().data(), offered->value().size()),
+                          proto::kSubprotocol)) {
+    refuse(req, http::status::bad_request, "subprotocol", "subprotocol embody.v1 required\n");
+    return;
   }
   std::string token = query_param(target, "token");
   if (state_.tokens().enabled() && !token.empty()) {
@@ -147,11 +154,11 @@ void HttpSession<Stream>::upgrade(Request req) {
   using Ws = AvatarStream<Stream>;
   if constexpr (std::is_same_v<Ws, Socket>) {
     std::make_shared<AvatarSession<Ws>>(stream_.release_socket(), lane_, state_, std::move(token),
-                                        peer_, select)
+                                        peer_, std::move(pending_))
         ->run(std::move(req));
   } else {
     std::make_shared<AvatarSession<Ws>>(std::move(stream_), lane_, state_, std::move(token), peer_,
-                                        select)
+                                        std::move(pending_))
         ->run(std::move(req));
   }
 }
@@ -171,16 +178,25 @@ void HttpSession<Stream>::respond(const Request& req) {
     const bool ready = state_.hub().running() && !state_.shutting_down();
     send(make_response(req, ready ? http::status::ok : http::status::service_unavailable,
                        "text/plain; charset=utf-8", ready ? "ready\n" : "not ready\n"));
-  } else if (path == "/metrics") {
+  } else if (path == "/metrics" && serves_metrics()) {
     send(make_response(req, http::status::ok, "text/plain; version=0.0.4; charset=utf-8",
                        state_.metrics().render_prometheus()));
+  } else if (role_ == HttpRole::kMetrics || path == "/metrics") {
+    if (path == "/metrics")
+      state_.metrics().http_refused.add("metrics_not_public");
+    send(make_response(req, http::status::not_found, "text/plain; charset=utf-8", "not found\n"));
   } else if (path == "/v1/rooms") {
-    send(make_response(req, http::status::ok, "application/json", state_.hub().rooms_json()));
+    respond_rooms(req);
   } else {
     StaticFile file;
-    if (state_.files().load(path, file)) {
+    const StaticFileStatus status = state_.files().load(path, file);
+    if (status == StaticFileStatus::kOk) {
       send(make_response(req, http::status::ok, file.content_type, std::move(file.body)));
-    } else if (path == "/" && !state_.files().enabled()) {
+      return;
+    }
+    if (status != StaticFileStatus::kNotFound)
+      state_.metrics().http_refused.add(to_string(status));
+    if (path == "/" && !state_.files().enabled()) {
       send(make_response(
           req, http::status::ok, "text/html; charset=utf-8",
           "<!doctype html><title>embody-server</title><p>embody-server is running. "
@@ -190,6 +206,46 @@ void HttpSession<Stream>::respond(const Request& req) {
       send(make_response(req, http::status::not_found, "text/plain; charset=utf-8", "not found\n"));
     }
   }
+}
+
+// /metrics: on the --metrics-listen port when there is one, and only there; without one, on the
+// public port unless join tokens are required (a server that wants tokens is public, and its
+// metrics name rooms and counts that an anonymous caller has no business reading).
+template <class Stream>
+bool HttpSession<Stream>::serves_metrics() const {
+  const Config& config = state_.config();
+  if (role_ == HttpRole::kMetrics)
+    return true;
+  return config.metrics_listen.empty() && !state_.tokens().enabled();
+}
+
+// /v1/rooms lists display names: with join tokens required, only a caller holding a valid token
+// (`Authorization: Bearer <join token>`) may see them, and only its token's room.
+template <class Stream>
+void HttpSession<Stream>::respond_rooms(const Request& req) {
+  if (!state_.tokens().enabled()) {
+    send(make_response(req, http::status::ok, "application/json", state_.hub().rooms_json()));
+    return;
+  }
+  TokenStatus status = TokenStatus::kMissing;
+  proto::JoinToken parsed;
+  if (auto it = req.find(http::field::authorization); it != req.end()) {
+    const std::string_view value(it->value().data(), it->value().size());
+    constexpr std::string_view kBearer = "Bearer ";
+    if (value.substr(0, kBearer.size()) == kBearer)
+      status = state_.tokens().verify(value.substr(kBearer.size()), {}, unix_now_s(), &parsed);
+  }
+  if (status != TokenStatus::kOk) {
+    state_.metrics().http_refused.add(std::string("rooms_token_") + std::string(to_string(status)));
+    auto res = make_response(
+        req, http::status::unauthorized, "text/plain; charset=utf-8",
+        std::string("a join token is required: ") + std::string(to_string(status)) + "\n");
+    res.set(http::field::www_authenticate, "Bearer");
+    send(std::move(res));
+    return;
+  }
+  send(make_response(req, http::status::ok, "application/json",
+                     state_.hub().rooms_json(parsed.room)));
 }
 
 template <class Stream>

@@ -11,8 +11,8 @@
 
 namespace embody::server {
 
-Listener::Listener(std::vector<net::io_context*> lanes, SharedState& state)
-    : lanes_(std::move(lanes)), state_(state), acceptor_(*lanes_.front()) {}
+Listener::Listener(std::vector<net::io_context*> lanes, SharedState& state, HttpRole role)
+    : lanes_(std::move(lanes)), state_(state), role_(role), acceptor_(*lanes_.front()) {}
 
 void Listener::open(const tcp::endpoint& endpoint, ssl::context* tls) {
   tls_ = tls;
@@ -42,28 +42,48 @@ void Listener::do_accept() {
   });
 }
 
+std::unique_ptr<PendingSlot> Listener::admit(Socket& socket, const std::string& address) {
+  std::string_view refused;
+  auto slot = state_.admit_pending(address, refused);
+  if (!slot) {
+    // Refused before any read or TLS work: the cheapest answer, and the one that keeps a flood of
+    // idle sockets from costing the working sessions anything but the accept.
+    state_.metrics().handshakes_refused.add(refused);
+    Log(LogLevel::kDebug, "ws_refused").kv("peer", address).kv("reason", refused);
+    beast::error_code ignored;
+    socket.set_option(net::socket_base::linger(true, 0), ignored);  // RST: no TIME_WAIT kept
+    socket.close(ignored);
+  }
+  return slot;
+}
+
 void Listener::start_session(Socket socket, std::size_t lane) {
   beast::error_code ignored;
+  const auto ep = socket.remote_endpoint(ignored);
+  const std::string address = ep.address().to_string();
+  std::unique_ptr<PendingSlot> pending;
+  if (role_ == HttpRole::kPublic) {
+    pending = admit(socket, address);
+    if (!pending)
+      return;
+  }
   socket.set_option(tcp::no_delay(true), ignored);  // frames leave at once, no Nagle delay
   socket.set_option(net::socket_base::send_buffer_size(state_.config().send_buffer_bytes), ignored);
-  std::string peer;
-  {
-    auto ep = socket.remote_endpoint(ignored);
-    peer = ep.address().to_string() + ":" + std::to_string(ep.port());
-  }
+  std::string peer = address + ":" + std::to_string(ep.port());
   // Start the session on its own thread: from here on only that thread touches it.
-  net::post(socket.get_executor(),
-            [this, lane, peer = std::move(peer), socket = std::move(socket)]() mutable {
-              if (tls_ != nullptr) {
-                std::make_shared<HttpSession<TlsStream>>(
-                    TlsStream(PlainStream(std::move(socket)), *tls_), lane, state_, std::move(peer))
-                    ->run();
-              } else {
-                std::make_shared<HttpSession<PlainStream>>(PlainStream(std::move(socket)), lane,
-                                                           state_, std::move(peer))
-                    ->run();
-              }
-            });
+  net::post(socket.get_executor(), [this, lane, peer = std::move(peer), socket = std::move(socket),
+                                    pending = std::move(pending)]() mutable {
+    if (tls_ != nullptr) {
+      std::make_shared<HttpSession<TlsStream>>(TlsStream(PlainStream(std::move(socket)), *tls_),
+                                               lane, state_, std::move(peer), role_,
+                                               std::move(pending))
+          ->run();
+    } else {
+      std::make_shared<HttpSession<PlainStream>>(PlainStream(std::move(socket)), lane, state_,
+                                                 std::move(peer), role_, std::move(pending))
+          ->run();
+    }
+  });
 }
 
 }  // namespace embody::server

@@ -73,6 +73,7 @@ struct NetServer::Impl {
   std::vector<net::executor_work_guard<IoExecutor>> io_work;  // keeps idle threads running
   net::io_context& ioc;                                       // io[0]
   Listener listener;
+  std::unique_ptr<Listener> metrics_listener;  // --metrics-listen
   net::signal_set signals{ioc, SIGINT, SIGTERM};
   net::steady_timer shutdown_timer{ioc};
   SteadyClock::time_point shutdown_began{};
@@ -85,6 +86,8 @@ void NetServer::Impl::begin_shutdown(std::string_view why) {
   shutdown_began = SteadyClock::now();
   Log(LogLevel::kInfo, "shutdown_begin").kv("reason", why).kv("sessions", state.session_count());
   listener.close();
+  if (metrics_listener)
+    metrics_listener->close();
   for (auto& s : state.live_sessions())
     s->shutdown_close();
   poll_shutdown();
@@ -137,6 +140,23 @@ void NetServer::listen() {
     }
     std::rename(tmp.c_str(), config.port_file.c_str());
   }
+  if (!config.metrics_listen.empty()) {
+    const auto colon = config.metrics_listen.rfind(':');
+    std::string host = config.metrics_listen.substr(0, colon);
+    if (host.size() > 2 && host.front() == '[' && host.back() == ']')
+      host = host.substr(1, host.size() - 2);  // [::1]:9090
+    const auto metrics_port =
+        static_cast<std::uint16_t>(std::stoul(config.metrics_listen.substr(colon + 1)));
+    s.metrics_listener = std::make_unique<Listener>(std::vector<net::io_context*>{&s.ioc}, s.state,
+                                                    HttpRole::kMetrics);
+    s.metrics_listener->open(
+        tcp::endpoint(net::ip::make_address(host == "localhost" ? "127.0.0.1" : host),
+                      metrics_port),
+        nullptr);
+    Log(LogLevel::kInfo, "metrics_listening")
+        .kv("address", host)
+        .kv("port", static_cast<unsigned>(s.metrics_listener->port()));
+  }
   Log(LogLevel::kInfo, "listening")
       .kv("address", config.listen)
       .kv("port", static_cast<unsigned>(bound))
@@ -161,6 +181,8 @@ void NetServer::run() {
       s.begin_shutdown(signo == SIGINT ? "SIGINT" : "SIGTERM");
   });
   s.listener.run();
+  if (s.metrics_listener)
+    s.metrics_listener->run();
   std::vector<std::thread> extra;
   for (std::size_t i = 1; i < s.io.size(); ++i)
     extra.emplace_back([&s, i] { s.io[i]->run(); });

@@ -57,6 +57,49 @@ void SharedState::release_user(const std::string& user, std::uint64_t session_id
     users_.erase(it);
 }
 
+void PendingSlot::release() {
+  if (released_)
+    return;
+  released_ = true;
+  state_.release_pending(address_);
+}
+
+std::unique_ptr<PendingSlot> SharedState::admit_pending(const std::string& address,
+                                                        std::string_view& refused) {
+  {
+    std::lock_guard lock(mutex_);
+    if (pending_ >= static_cast<std::size_t>(config_.max_pending)) {
+      refused = "pending_total";
+      return nullptr;
+    }
+    int& from_address = pending_by_address_[address];
+    if (from_address >= config_.max_pending_per_address) {
+      refused = "pending_per_address";
+      return nullptr;
+    }
+    ++from_address;
+    ++pending_;
+  }
+  metrics_.pending_connections.fetch_add(1, std::memory_order_relaxed);
+  return std::make_unique<PendingSlot>(*this, address);
+}
+
+void SharedState::release_pending(const std::string& address) {
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = pending_by_address_.find(address);
+    if (it != pending_by_address_.end() && --it->second <= 0)
+      pending_by_address_.erase(it);
+    --pending_;
+  }
+  metrics_.pending_connections.fetch_sub(1, std::memory_order_relaxed);
+}
+
+std::size_t SharedState::pending_count() const {
+  std::lock_guard lock(mutex_);
+  return pending_;
+}
+
 bool SharedState::origin_allowed(std::string_view origin) const {
   if (config_.allowed_origins.empty())
     return is_loopback_origin(origin);

@@ -32,6 +32,26 @@ class ClosableSession {
   virtual void replaced_close() = 0;
 };
 
+class SharedState;
+
+/// One accepted connection that has not joined yet, counted against --max-pending and
+/// --max-pending-per-address (SharedState::admit_pending) until release() or destruction. Held by
+/// the HTTP session, then by the WebSocket session until its join succeeds.
+class PendingSlot {
+ public:
+  PendingSlot(SharedState& state, std::string address)
+      : state_(state), address_(std::move(address)) {}
+  ~PendingSlot() { release(); }
+  PendingSlot(const PendingSlot&) = delete;
+  PendingSlot& operator=(const PendingSlot&) = delete;
+  void release();
+
+ private:
+  SharedState& state_;
+  std::string address_;
+  bool released_ = false;
+};
+
 class SharedState {
  public:
   /// Keeps references to `config`, `hub` and `metrics`: they must outlive this.
@@ -59,6 +79,11 @@ class SharedState {
   /// Forgets `user` if `session_id` still holds it.
   void release_user(const std::string& user, std::uint64_t session_id);
 
+  /// Counts a newly accepted connection from `address` as pending, or refuses it: null, with
+  /// `refused` set to "pending_per_address" or "pending_total", when either cap is reached.
+  std::unique_ptr<PendingSlot> admit_pending(const std::string& address, std::string_view& refused);
+  std::size_t pending_count() const;
+
   /// --allowed-origin values when given (exact, or "*"), else loopback origins only.
   bool origin_allowed(std::string_view origin) const;
 
@@ -76,6 +101,10 @@ class SharedState {
   std::unordered_map<std::uint64_t, std::weak_ptr<ClosableSession>> sessions_;
   std::unordered_map<std::string, std::uint64_t> users_;  // token user -> the session holding it
   std::uint64_t next_session_id_ = 1;
+  friend class PendingSlot;
+  void release_pending(const std::string& address);
+  std::unordered_map<std::string, int> pending_by_address_;  // under mutex_
+  std::size_t pending_ = 0;                                  // under mutex_
   std::atomic<bool> shutting_down_{false};
 };
 

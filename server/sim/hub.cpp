@@ -143,12 +143,14 @@ void Hub::enqueue(Command&& c) {
   commands_.push_back(std::move(c));
 }
 
-std::string Hub::rooms_json() const {
+std::string Hub::rooms_json(std::optional<std::string_view> only_room) const {
   nlohmann::json rooms = nlohmann::json::array();
   std::size_t avatars = 0;
   {
     std::lock_guard lock(dir_mutex_);
     for (const auto& [name, room] : directory_) {
+      if (only_room && name != *only_room)
+        continue;
       nlohmann::json members = nlohmann::json::array();
       for (const auto& [id, display] : room.members) {
         members.push_back({{"id", id}, {"name", display}});

@@ -15,6 +15,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <string_view>
@@ -136,8 +137,9 @@ class Hub {
   double server_time_s() const;
   int tick_hz() const { return options_.tick_hz; }
   bool running() const { return running_.load(); }
-  /// `{"rooms":[{"room":..,"avatars":[{"id":..,"name":..}]}], ...}`
-  std::string rooms_json() const;
+  /// `{"rooms":[{"room":..,"avatars":[{"id":..,"name":..}]}], ...}`; with `only_room` given, the
+  /// counts and the list cover that room alone (an empty list when it has no members).
+  std::string rooms_json(std::optional<std::string_view> only_room = std::nullopt) const;
 
   // ---- Lifecycle ----
   void start();  ///< spawns the tick thread (and solver workers)

@@ -88,6 +88,10 @@ std::string Metrics::render_prometheus() const {
   scalar(out, "embody_connections", "gauge", "Open WebSocket sessions.", connections);
   scalar(out, "embody_connections_total", "counter", "WebSocket sessions accepted.",
          connections_total);
+  scalar(
+      out, "embody_pending_connections", "gauge",
+      "Accepted TCP connections that have not joined a room yet (HTTP, upgrade or join pending).",
+      pending_connections);
   scalar(out, "embody_rooms", "gauge", "Rooms with at least one avatar.", rooms);
   scalar(out, "embody_avatars", "gauge", "Avatars in all rooms, bots included.", avatars);
   scalar(out, "embody_ticks_total", "counter", "Simulation ticks run.", ticks);
@@ -112,11 +116,15 @@ std::string Metrics::render_prometheus() const {
          poses_accepted);
   poses_rejected.render(out, "embody_poses_rejected_total", "reason",
                         "Poses rejected before the solver, by reason.");
+  controls_rejected.render(out, "embody_control_messages_rejected_total", "reason",
+                           "Control (text) messages refused or dropped, by reason.");
   closes.render(out, "embody_closes_total", "code", "WebSocket sessions closed, by close code.");
   handshakes_refused.render(out, "embody_handshakes_refused_total", "reason",
                             "WebSocket upgrades refused at the handshake, by reason.");
   scalar(out, "embody_http_requests_total", "counter", "Plain HTTP requests served.",
          http_requests);
+  http_refused.render(out, "embody_http_refused_total", "reason",
+                      "Plain HTTP requests refused, by reason.");
   return out;
 }
 

@@ -49,9 +49,10 @@ struct Metrics {
   using Counter = std::atomic<std::uint64_t>;
   using Gauge = std::atomic<std::int64_t>;
 
-  Gauge connections{0};  ///< open WebSocket sessions (joined or not)
-  Gauge rooms{0};        ///< rooms with at least one avatar
-  Gauge avatars{0};      ///< avatars in all rooms (clients and bots)
+  Gauge connections{0};          ///< open WebSocket sessions (joined or not)
+  Gauge pending_connections{0};  ///< accepted TCP connections not yet joined (HTTP, upgrade, join)
+  Gauge rooms{0};                ///< rooms with at least one avatar
+  Gauge avatars{0};              ///< avatars in all rooms (clients and bots)
   Counter connections_total{0};
   Counter ticks{0};
   Counter tick_overruns{0};   ///< ticks whose work took longer than the tick period
@@ -66,9 +67,11 @@ struct Metrics {
   Counter messages_in{0};
   Counter poses_accepted{0};
   LabeledCounter poses_rejected;      ///< reason
+  LabeledCounter controls_rejected;   ///< reason: control (text) messages refused or dropped
   LabeledCounter closes;              ///< code sent or received
   LabeledCounter handshakes_refused;  ///< reason
   Counter http_requests{0};
+  LabeledCounter http_refused;  ///< reason: plain HTTP requests refused (auth, outside web root)
 
   /// The whole exposition, `# HELP` / `# TYPE` included.
   std::string render_prometheus() const;

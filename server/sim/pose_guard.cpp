@@ -14,28 +14,9 @@ std::string_view reject_reason(proto::DecodeError error) {
   return proto::to_string(error);
 }
 
-PoseGuard::PoseGuard(const PoseGuardLimits& limits) : limits_(limits), tokens_(limits.burst) {}
-
-bool PoseGuard::admit_message(double now_s, bool& close) {
-  close = false;
-  if (last_refill_s_ < 0.0)
-    last_refill_s_ = now_s;
-  const double elapsed = std::max(0.0, now_s - last_refill_s_);
-  tokens_ = std::min(limits_.burst, tokens_ + elapsed * limits_.rate_hz);
-  last_refill_s_ = now_s;
-  if (now_s - window_start_s_ >= 1.0) {
-    window_start_s_ = now_s;
-    window_drops_ = 0;
-  }
-  if (tokens_ >= 1.0) {
-    tokens_ -= 1.0;
-    return true;
-  }
-  ++window_drops_;
-  if (window_drops_ > static_cast<int>(limits_.rate_close_factor * limits_.rate_hz))
-    close = true;
-  return false;
-}
+PoseGuard::PoseGuard(const PoseGuardLimits& limits)
+    : limits_(limits),
+      rate_(RateBudgetLimits{limits.rate_hz, limits.burst, limits.rate_close_factor}) {}
 
 PoseCheck PoseGuard::reject(std::string_view reason) {
   ++consecutive_invalid_;

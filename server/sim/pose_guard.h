@@ -1,8 +1,9 @@
-// Everything a pose must pass before it reaches the solver, per connection: a token-bucket rate
-// limit, the proto decoder's checks (size, version, NaN/±Inf, non-unit quaternions, range), the
-// solver's own validate() (HMD height), and impossible jumps between consecutive accepted poses.
-// Rejections are counted by reason; a connection that keeps sending bad input is told to close.
-// No allocation, no exceptions; time is passed in so tests are deterministic.
+// Everything a pose must pass before it reaches the solver, per connection: the pose rate budget
+// (a token bucket of its own: control messages have theirs, rate_budget.h), the proto decoder's
+// checks (size, version, NaN/±Inf, non-unit quaternions, range), the solver's own validate() (HMD
+// height), and impossible jumps between consecutive accepted poses. Rejections are counted by
+// reason; a connection that keeps sending bad input is told to close. No allocation, no exceptions;
+// time is passed in so tests are deterministic.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +11,7 @@
 #include <string_view>
 
 #include "embody/proto/messages.h"
+#include "sim/rate_budget.h"
 
 namespace embody::server {
 
@@ -21,7 +23,7 @@ enum class PoseVerdict : std::uint8_t {
 };
 
 struct PoseGuardLimits {
-  double rate_hz = 120.0;             // sustained messages per second (proto::kMaxPoseRateHz)
+  double rate_hz = 120.0;             // sustained poses per second (proto::kMaxPoseRateHz)
   double burst = 30.0;                // bucket depth (proto::kPoseBurst)
   double max_speed_mps = 12.0;        // faster device motion between accepted poses is a jump
   double jump_slack_m = 0.25;         // displacement always allowed (tracking noise, re-centring)
@@ -38,9 +40,8 @@ class PoseGuard {
  public:
   explicit PoseGuard(const PoseGuardLimits& limits = {});
 
-  /// Rate limit for any inbound message (poses and control): false = drop it.
-  /// Sets `close` when the excess persisted for a whole second.
-  bool admit_message(double now_s, bool& close);
+  /// The pose rate budget (binary and JSON poses only; control messages have their own).
+  RateVerdict admit_pose(double now_s) { return rate_.admit(now_s); }
 
   /// Decodes and checks a binary pose (proto wire format). `out` is valid when accepted.
   PoseCheck check_binary(std::span<const std::uint8_t> bytes, double now_s,
@@ -54,10 +55,7 @@ class PoseGuard {
   PoseCheck reject(std::string_view reason);
 
   PoseGuardLimits limits_;
-  double tokens_;
-  double last_refill_s_ = -1.0;
-  double window_start_s_ = 0.0;
-  int window_drops_ = 0;
+  RateBudget rate_;
   int consecutive_invalid_ = 0;
   bool have_last_ = false;
   double last_accept_s_ = 0.0;

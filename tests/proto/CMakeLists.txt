@@ -3,10 +3,12 @@ add_executable(embody_proto_tests
   binary_test.cpp
   text_test.cpp
   token_test.cpp
-  vectors_test.cpp)
+  vectors_test.cpp
+  protocol_doc_test.cpp)
 target_link_libraries(embody_proto_tests PRIVATE embody_proto embody_test_support nlohmann_json::nlohmann_json)
 get_filename_component(EMBODY_PROTO_VECTORS_DIR "${CMAKE_CURRENT_LIST_DIR}/../../proto/vectors" ABSOLUTE)
-target_compile_definitions(embody_proto_tests PRIVATE EMBODY_PROTO_VECTORS_DIR="${EMBODY_PROTO_VECTORS_DIR}")
+target_compile_definitions(embody_proto_tests PRIVATE EMBODY_PROTO_VECTORS_DIR="${EMBODY_PROTO_VECTORS_DIR}"
+  EMBODY_PROTOCOL_MD="${PROJECT_SOURCE_DIR}/docs/protocol.md")
 gtest_discover_tests(embody_proto_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "proto.")
 
 # The committed vectors are exactly what the generator writes today (provenance check): any

@@ -2,7 +2,8 @@
 # test stream) and end-to-end tests that start the real binary on 127.0.0.1 with an ephemeral
 # port (pytest, tests/server/e2e).
 add_executable(embody_server_tests pose_guard_test.cpp hub_test.cpp config_test.cpp
-               demo_bots_test.cpp net/avatar_session_test.cpp net/room_fanout_test.cpp)
+               demo_bots_test.cpp net/avatar_session_test.cpp net/room_fanout_test.cpp
+               net/static_files_test.cpp)
 target_link_libraries(embody_server_tests PRIVATE embody_sim embody_net embody_test_support)
 target_compile_definitions(embody_server_tests PRIVATE
   EMBODY_MOCAP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../data/mocap")

@@ -91,16 +91,14 @@ TEST(PoseGuard, RateLimitAllowsTheBurstThenTheSustainedRate) {
   limits.rate_hz = 100;
   limits.burst = 10;
   PoseGuard guard(limits);
-  bool close = false;
   int admitted = 0;
   for (int i = 0; i < 50; ++i)
-    admitted += guard.admit_message(0.0, close) ? 1 : 0;
+    admitted += guard.admit_pose(0.0) == RateVerdict::kAdmitted ? 1 : 0;
   EXPECT_EQ(admitted, 10);
-  EXPECT_FALSE(close);
   // 0.1 s later: 10 more tokens.
   admitted = 0;
   for (int i = 0; i < 50; ++i)
-    admitted += guard.admit_message(0.1, close) ? 1 : 0;
+    admitted += guard.admit_pose(0.1) == RateVerdict::kAdmitted ? 1 : 0;
   EXPECT_EQ(admitted, 10);
 }
 
@@ -110,10 +108,14 @@ TEST(PoseGuard, AFloodFarAboveTheRateAsksForAClose) {
   limits.burst = 10;
   limits.rate_close_factor = 3;
   PoseGuard guard(limits);
-  bool close = false;
-  for (int i = 0; i < 400 && !close; ++i)
-    guard.admit_message(0.5, close);
-  EXPECT_TRUE(close);
+  int dropped = 0;
+  RateVerdict verdict = RateVerdict::kAdmitted;
+  for (int i = 0; i < 400 && verdict != RateVerdict::kClose; ++i) {
+    verdict = guard.admit_pose(0.5);
+    dropped += verdict == RateVerdict::kDropped ? 1 : 0;
+  }
+  EXPECT_EQ(verdict, RateVerdict::kClose);
+  EXPECT_EQ(dropped, 300) << "the close comes after 3 x rate_hz drops within one second";
 }
 
 }  // namespace

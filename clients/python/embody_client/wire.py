@@ -77,6 +77,12 @@ MAX_ERROR_MESSAGE_BYTES = 256
 MAX_POSE_RATE_HZ = 120.0
 # Depth of the server's pose token bucket.
 POSE_BURST = 30.0
+# Sustained rate of control messages (every text message but a JSON pose: join, calibrate, leave,
+# ping, and text that does not decode); a token bucket of its own, so pings never spend the pose
+# budget.
+MAX_CONTROL_RATE_HZ = 10.0
+# Depth of the server's control-message token bucket.
+CONTROL_BURST = 20.0
 # Slowest tick (frame) rate a welcome may announce.
 MIN_TICK_RATE_HZ = 30
 # Fastest tick (frame) rate a welcome may announce.
@@ -217,6 +223,12 @@ class CloseCode(enum.IntEnum):
     NORMAL = 1000
     # Server shutting down (SIGINT/SIGTERM).
     GOING_AWAY = 1001
+    # RFC 6455 protocol error: a malformed WebSocket frame; the WebSocket layer fails the
+    # connection.
+    WEBSOCKET_PROTOCOL_ERROR = 1002
+    # RFC 6455 invalid frame payload data: a text message that is not valid UTF-8; the WebSocket
+    # layer fails the connection before any JSON decoding.
+    INVALID_PAYLOAD = 1007
     # Generic policy refusal.
     POLICY_VIOLATION = 1008
     # A message above kMaxClientMessageBytes.
@@ -241,7 +253,7 @@ class CloseCode(enum.IntEnum):
     # Invalid poses persisted (see protocol.md).
     INVALID_INPUT = 4007
     # 4100–4199: overload; retry later with backoff.
-    # Sustained pose rate far above the limit.
+    # Sustained pose or control-message rate far above its limit.
     RATE_LIMITED = 4100
     # The client stopped reading frames.
     SLOW_CONSUMER = 4101

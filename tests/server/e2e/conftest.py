@@ -4,6 +4,7 @@ EMBODY_SERVER."""
 import os
 import pathlib
 import signal
+import socket
 import subprocess
 import tempfile
 import time
@@ -19,14 +20,27 @@ def pytest_addoption(parser):
                      help="path to the embody-server binary")
 
 
+def free_port():
+    """A port that was free a moment ago on 127.0.0.1 (for --metrics-listen)."""
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
 class Server:
     def __init__(self, binary, args, env=None):
         self.dir = tempfile.TemporaryDirectory(prefix="embody-e2e-")
         port_file = pathlib.Path(self.dir.name) / "port"
         self.log_path = pathlib.Path(self.dir.name) / "server.log"
         self.log = open(self.log_path, "wb")
+        args = list(args)
+        self.metrics_port = None
+        if "--token-secret" in args and "--metrics-listen" not in args:
+            # With tokens required the main port does not serve /metrics (operations.md).
+            self.metrics_port = free_port()
+            args += ["--metrics-listen", f"127.0.0.1:{self.metrics_port}"]
         cmd = [binary, "--listen", "127.0.0.1", "--port", "0", "--port-file", str(port_file),
-               "--mocap-dir", str(REPO / "data/mocap")] + list(args)
+               "--mocap-dir", str(REPO / "data/mocap")] + args
         self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT,
                                      env={**os.environ, **(env or {})}, cwd=REPO)
         deadline = time.time() + 15
@@ -45,16 +59,18 @@ class Server:
     def ws_url(self):
         return f"ws://127.0.0.1:{self.port}/v1/avatar"
 
-    def http(self, path, headers=None):
-        req = urllib.request.Request(f"http://127.0.0.1:{self.port}{path}", headers=headers or {})
+    def http(self, path, headers=None, port=None):
+        req = urllib.request.Request(f"http://127.0.0.1:{port or self.port}{path}",
+                                     headers=headers or {})
         try:
             with urllib.request.urlopen(req, timeout=5) as r:
                 return r.status, r.read().decode()
         except urllib.error.HTTPError as e:
             return e.code, e.read().decode()
 
-    def metrics(self):
-        status, text = self.http("/metrics")
+    def metrics(self, port=None):
+        """The server's metrics by name; `port`: a --metrics-listen port instead of the main one."""
+        status, text = self.http("/metrics", port=port or self.metrics_port)
         assert status == 200
         values = {}
         for line in text.splitlines():

@@ -8,6 +8,8 @@ import socket
 import ssl
 import subprocess
 import time
+import urllib.error
+import urllib.request
 
 import pytest
 import websockets
@@ -205,7 +207,7 @@ def test_never_reading_client_is_disconnected_while_others_keep_frame_rate(start
     raw.connect(("127.0.0.1", s.port))
     raw.sendall(b"GET /v1/avatar HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\n"
                 b"Connection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
-                b"Sec-WebSocket-Version: 13\r\n\r\n")
+                b"Sec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: embody.v1\r\n\r\n")
     time.sleep(0.2)
     payload = wire.join("busy", "sleeper").encode()
     mask = b"\x01\x02\x03\x04"
@@ -254,7 +256,7 @@ def _raw_sleeper(port, room):
     raw.connect(("127.0.0.1", port))
     raw.sendall(b"GET /v1/avatar HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\n"
                 b"Connection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
-                b"Sec-WebSocket-Version: 13\r\n\r\n")
+                b"Sec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: embody.v1\r\n\r\n")
     time.sleep(0.2)
     payload = wire.join(room, "sleeper").encode()
     mask = b"\x01\x02\x03\x04"
@@ -579,3 +581,238 @@ def test_undecodable_control_messages_get_errors_then_close_4000(start_server):
         assert await closed_code(ws) == 4000
 
     run(body())
+
+
+def test_a_second_join_gets_already_joined_then_close_4006(start_server):
+    s = start_server()
+
+    async def body():
+        ws = await open_ws(s)
+        await ws.send(wire.join("twice"))
+        await recv_text(ws, "welcome")
+        await ws.send(wire.join("twice"))
+        err = await recv_text(ws, "error")
+        assert err["code"] == "already_joined"
+        assert await closed_code(ws) == 4006
+
+    run(body())
+    m = s.metrics()
+    assert m['embody_closes_total{code="4006"}'] == 1
+    assert m['embody_control_messages_rejected_total{reason="already_joined"}'] == 1
+
+
+def test_an_upgrade_without_the_subprotocol_is_refused_with_400(start_server):
+    s = start_server()
+
+    async def body():
+        for offered in (None, ["embody.v2"]):
+            with pytest.raises(websockets.exceptions.InvalidStatus) as refused:
+                await open_ws(s, subprotocols=offered)
+            assert refused.value.response.status_code == 400
+        ws = await open_ws(s)  # offering embody.v1 still works
+        assert ws.subprotocol == wire.SUBPROTOCOL
+        await ws.close()
+
+    run(body())
+    assert s.metrics()['embody_handshakes_refused_total{reason="subprotocol"}'] == 2
+
+
+def test_invalid_utf8_text_closes_1007_and_binary_garbage_is_a_bad_pose(start_server):
+    s = start_server("--pose-rate-hz", "1000", "--pose-burst", "1000")
+
+    async def body():
+        ws = await open_ws(s)
+        await ws.send(wire.join("utf8"))
+        await recv_text(ws, "welcome")
+        await ws.send(b'{"type":"ping","t":1,"x":"\xff"}', text=True)
+        assert await closed_code(ws) == 1007
+
+        ws = await open_ws(s)
+        await ws.send(wire.join("garbage"))
+        await recv_text(ws, "welcome")
+        await ws.send(b"hello")
+        err = await recv_text(ws, "error")
+        assert (err["code"], err["message"]) == ("bad_pose", "bad_version")
+        for _ in range(119):
+            await ws.send(b"hello")
+        assert await closed_code(ws) == 4007
+
+    run(body())
+    m = s.metrics()
+    assert m['embody_closes_total{code="1007"}'] == 1
+    assert m['embody_closes_total{code="4007"}'] == 1
+    assert m['embody_poses_rejected_total{reason="bad_version"}'] == 120
+    assert 'embody_closes_total{code="4000"}' not in m
+
+
+def test_pings_have_their_own_budget_and_never_spend_the_poses(start_server):
+    s = start_server()
+
+    async def body():
+        ws = await open_ws(s)
+        await ws.send(wire.join("pinger"))
+        await recv_text(ws, "welcome")
+        for _ in range(15):  # within the control burst (20, the join included)
+            await ws.send('{"type":"ping","t":1.5}')
+        for seq in range(1, 31):  # the whole pose burst (30), right after the pings
+            await ws.send(wire.standing_pose(seq, seq / 1000))
+        for _ in range(15):
+            await recv_text(ws, "pong")
+        await asyncio.sleep(0.2)
+        m = s.metrics()
+        assert m["embody_poses_accepted_total"] == 30
+        assert 'embody_poses_rejected_total{reason="rate_limited"}' not in m
+        for _ in range(5000):  # a ping flood still ends the session, on the control budget
+            await ws.send('{"type":"ping","t":1.5}')
+        assert await closed_code(ws) == 4100
+
+    run(body())
+    m = s.metrics()
+    assert m['embody_control_messages_rejected_total{reason="rate_limited"}'] >= 30
+    assert 'embody_poses_rejected_total{reason="rate_limited"}' not in m
+
+
+def test_a_web_root_symlink_out_of_the_root_is_refused(start_server, tmp_path):
+    root = tmp_path / "root"
+    root.mkdir()
+    (root / "index.html").write_text("<p>viewer</p>")
+    (tmp_path / "secret.txt").write_text("secret")
+    (root / "leak.txt").symlink_to(tmp_path / "secret.txt")
+    (root / "up").symlink_to(tmp_path)
+    s = start_server("--web-root", str(root))
+    assert s.http("/index.html") == (200, "<p>viewer</p>")
+    assert s.http("/leak.txt")[0] == 404
+    assert s.http("/up/secret.txt")[0] == 404
+    assert s.metrics()['embody_http_refused_total{reason="outside_root"}'] == 2
+
+
+def free_port():
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def test_with_tokens_rooms_need_a_token_and_metrics_live_on_their_own_port(start_server,
+                                                                          server_binary):
+    secret = "e2e-secret"
+    metrics_port = free_port()
+    s = start_server("--token-secret", secret, "--metrics-listen", f"127.0.0.1:{metrics_port}")
+
+    def token(room):  # one user per room: a second connection of one user would replace the first
+        out = subprocess.run([server_binary, "--token-secret", secret, "--make-token",
+                              f"{room},user-{room},600"], capture_output=True, text=True,
+                             check=True)
+        return out.stdout.strip()
+
+    async def body():
+        ws = await open_ws(s, path="/v1/avatar?token=" + token("lobby"))
+        await ws.send(wire.join("lobby", name="Ana"))
+        await recv_text(ws, "welcome")
+        other = await open_ws(s, path="/v1/avatar?token=" + token("attic"))
+        await other.send(wire.join("attic", name="Bo"))
+        await recv_text(other, "welcome")
+
+        assert s.http("/healthz") == (200, "ok\n")
+        assert s.http("/v1/rooms")[0] == 401
+        assert s.http("/v1/rooms", {"Authorization": "Bearer nonsense"})[0] == 401
+        status, text = s.http("/v1/rooms", {"Authorization": "Bearer " + token("lobby")})
+        assert status == 200
+        rooms = json.loads(text)
+        assert [r["room"] for r in rooms["rooms"]] == ["lobby"]
+        assert rooms["rooms"][0]["avatars"][0]["name"] == "Ana"
+        assert s.http("/metrics")[0] == 404  # not on the public port
+
+        base = f"http://127.0.0.1:{metrics_port}"
+        with urllib.request.urlopen(base + "/metrics", timeout=5) as r:
+            text = r.read().decode()
+        assert 'embody_http_refused_total{reason="rooms_token_missing"} 1' in text
+        assert 'embody_http_refused_total{reason="rooms_token_malformed"} 1' in text
+        assert 'embody_http_refused_total{reason="metrics_not_public"} 1' in text
+        with urllib.request.urlopen(base + "/healthz", timeout=5) as r:
+            assert r.status == 200
+        with pytest.raises(urllib.error.HTTPError) as refused:
+            urllib.request.urlopen(base + "/v1/rooms", timeout=5)
+        assert refused.value.code == 404  # the metrics port serves metrics and health only
+        await ws.close()
+        await other.close()
+
+    run(body())
+
+
+async def raw_upgrade(port):
+    """Opens a TCP connection and completes the WebSocket handshake without joining. Returns the
+    (reader, writer) pair, or None when the server refused the connection."""
+    try:
+        reader, writer = await asyncio.open_connection("127.0.0.1", port)
+        writer.write(b"GET /v1/avatar HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\n"
+                     b"Connection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+                     b"Sec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: embody.v1\r\n\r\n")
+        await writer.drain()
+        status = await asyncio.wait_for(reader.readline(), 5)
+    except (ConnectionError, asyncio.TimeoutError, OSError):
+        return None
+    if not status.startswith(b"HTTP/1.1 101"):
+        writer.close()
+        return None
+    return reader, writer
+
+
+def test_idle_unjoined_sockets_are_capped_and_a_healthy_client_keeps_its_frames(start_server):
+    metrics_port = free_port()  # the metrics port is not capped: the main one is full here
+    s = start_server("--max-pending-per-address", "50", "--max-pending", "100",
+                     "--join-timeout-s", "30", "--metrics-listen", f"127.0.0.1:{metrics_port}")
+
+    async def body():
+        ws = await open_ws(s)
+        await ws.send(wire.join("healthy"))
+        me = (await recv_text(ws, "welcome"))["avatar_id"]
+        stop = asyncio.Event()
+
+        async def stream_poses():
+            seq = 0
+            while not stop.is_set():
+                seq += 1
+                await ws.send(wire.standing_pose(seq, seq / 60))
+                await asyncio.sleep(1 / 60)
+
+        gaps = []
+
+        async def read_frames():
+            last = None
+            while not stop.is_set():
+                _, _, avatars = await recv_frame(ws)
+                now = time.monotonic()
+                if me in dict(avatars):
+                    if last is not None:
+                        gaps.append(now - last)
+                    last = now
+
+        tasks = [asyncio.create_task(stream_poses()), asyncio.create_task(read_frames())]
+        await asyncio.sleep(0.5)
+        held = await asyncio.gather(*(raw_upgrade(s.port) for _ in range(300)))
+        accepted = [h for h in held if h is not None]
+        await asyncio.sleep(2.0)
+        m = s.metrics(port=metrics_port)
+        stop.set()
+        await asyncio.wait(tasks, timeout=2)
+        for _, writer in accepted:
+            writer.close()
+        await ws.close()
+        return accepted, gaps, m
+
+    accepted, gaps, m = run(body())
+    assert len(accepted) == 50, len(accepted)
+    assert m["embody_pending_connections"] == 50
+    assert m['embody_handshakes_refused_total{reason="pending_per_address"}'] == 250
+    assert len(gaps) > 100
+    gaps.sort()
+    p99 = gaps[int(len(gaps) * 0.99)]
+    print(f"healthy client: {len(gaps)} frame gaps, p99 {p99 * 1000:.1f} ms, "
+          f"max {gaps[-1] * 1000:.1f} ms")
+    # Bounds for a shared, loaded 2-core machine: a quiet one shows p99 ≈ 17 ms (one tick).
+    assert p99 < 0.1, f"p99 frame gap {p99 * 1000:.0f} ms"
+    assert gaps[-1] < 0.5, f"largest frame gap {gaps[-1] * 1000:.0f} ms"
+    deadline = time.time() + 5
+    while time.time() < deadline and s.metrics(metrics_port)["embody_pending_connections"] != 0:
+        time.sleep(0.05)
+    assert s.metrics(metrics_port)["embody_pending_connections"] == 0

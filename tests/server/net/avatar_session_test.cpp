@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "embody/proto/binary.h"
+
 namespace embody::server {
 namespace {
 
@@ -105,6 +107,22 @@ void beast_close_socket(WindowedStream& s) {
 
 using Session = AvatarSession<WindowedStream>;
 
+constexpr char kJoin[] =
+    R"({"type":"join","version":1,"room":"lobby","name":"Ana","profile":{"sex":"female","mass_kg":62.5}})";
+
+std::vector<std::uint8_t> standing_pose(std::uint32_t seq) {
+  proto::PoseMessage p;
+  p.seq = seq;
+  p.client_time_s = seq / 1000.0;
+  p.valid_mask = 0b111;
+  p.devices[0].position_ws = {0.f, 1.65f, 0.f};
+  p.devices[1].position_ws = {-0.25f, 1.0f, -0.15f};
+  p.devices[2].position_ws = {0.25f, 1.0f, -0.15f};
+  std::vector<std::uint8_t> bytes(proto::kPoseBinaryBytes);
+  EXPECT_TRUE(proto::encode_pose_binary(p, bytes).ok());
+  return bytes;
+}
+
 SharedBytes frame_of(std::uint8_t tag, std::size_t size = 200) {
   return std::make_shared<const std::vector<std::uint8_t>>(size, tag);
 }
@@ -136,7 +154,7 @@ class AvatarSessionTest : public ::testing::Test {
     beast::flat_buffer buffer;
     http::read(server_side, buffer, req);
     auto session = std::make_shared<Session>(WindowedStream(std::move(server_side), window_), 0,
-                                             state_, "", "test-peer", true);
+                                             state_, "", "test-peer");
     session->run(std::move(req));
     run_until([&] { return handshake_done; });
     EXPECT_FALSE(handshake_ec) << handshake_ec.message();
@@ -171,6 +189,30 @@ class AvatarSessionTest : public ::testing::Test {
   }
   void run_for(std::chrono::milliseconds d) {
     run_until([] { return false; }, d);
+  }
+
+  /// Client side: sends one message and runs the handlers until it is written.
+  void send_text(const std::string& text) { send(net::buffer(text), false); }
+  void send_binary(const std::vector<std::uint8_t>& bytes) { send(net::buffer(bytes), true); }
+  void send(net::const_buffer buffer, bool binary) {
+    bool done = false;
+    client_.binary(binary);
+    client_.async_write(buffer, [&](beast::error_code ec, std::size_t) {
+      EXPECT_FALSE(ec) << ec.message();
+      done = true;
+    });
+    ASSERT_TRUE(run_until([&] { return done; }));
+  }
+  /// The text messages received so far whose JSON "type" is `type`.
+  std::vector<std::string> received_of_type(std::string_view type) const {
+    std::vector<std::string> out;
+    const std::string key = "\"type\":\"" + std::string(type) + "\"";
+    for (const auto& m : received_) {
+      std::string text(m.begin(), m.end());
+      if (text.find(key) != std::string::npos)
+        out.push_back(std::move(text));
+    }
+    return out;
   }
 
   /// The session has finished (unregistered, gauge down) and its object is gone.
@@ -319,6 +361,96 @@ TEST_F(AvatarSessionTest, PeerGoneDuringAWriteFinishesOnceWithAnAbnormalClose) {
   EXPECT_EQ(metrics_.connections.load(), 0);
   EXPECT_EQ(metrics_.frames_sent.load(), 0u);
   EXPECT_EQ(metrics_.closes.get("abnormal"), 1u);
+}
+
+// protocol.md §3: a second join is an error that ends the session with 4006 (already_joined),
+// counted under the control messages refused.
+TEST_F(AvatarSessionTest, SecondJoinGetsAlreadyJoinedAndClosesWith4006) {
+  const auto weak = open_session();
+  start_reading();
+  send_text(kJoin);
+  run_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(metrics_.closes.get("4006"), 0u) << "the first join is accepted";
+  send_text(kJoin);
+  ASSERT_TRUE(run_until([&] { return client_error_ == websocket::error::closed; }));
+  EXPECT_EQ(client_.reason().code, 4006);
+  const auto errors = received_of_type("error");
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find(R"("code":"already_joined")"), std::string::npos) << errors[0];
+  EXPECT_EQ(metrics_.closes.get("4006"), 1u);
+  EXPECT_EQ(metrics_.controls_rejected.get("already_joined"), 1u);
+  EXPECT_TRUE(run_until([&] { return ended(weak); }));
+}
+
+// protocol.md §8: control messages have their own budget. A ping flood uses up the control
+// bucket (rate_limited, counted under controls) while poses keep their full burst.
+TEST_F(AvatarSessionTest, PingsSpendTheControlBudgetAndNeverThePoseBudget) {
+  config_.control_rate_hz = 10;
+  config_.control_burst = 20;
+  config_.pose_rate_hz = 120;
+  config_.pose_burst = 30;
+  const auto weak = open_session();
+  start_reading();
+  send_text(kJoin);  // the control bucket's first token
+  for (int i = 0; i < 40; ++i)
+    send_text(R"({"type":"ping","t":1.5})");
+  run_for(std::chrono::milliseconds(20));
+  const auto dropped = metrics_.controls_rejected.get("rate_limited");
+  // 41 control messages against a burst of 20: 21 dropped, fewer by the tokens the bucket
+  // refilled (10/s) while the in-memory writes ran, which on a loaded machine may take 0.5 s.
+  EXPECT_LE(dropped, 21u);
+  EXPECT_GE(dropped, 15u);
+  EXPECT_EQ(received_of_type("pong").size(), 40u - dropped);
+  ASSERT_EQ(received_of_type("error").size(), 1u) << "one rate_limited error per second";
+  EXPECT_NE(received_of_type("error")[0].find("control message rate limit"), std::string::npos);
+
+  for (std::uint32_t seq = 1; seq <= 30; ++seq)
+    send_binary(standing_pose(seq));
+  run_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(metrics_.poses_accepted.load(), 30u) << "the pings left the pose burst untouched";
+  EXPECT_EQ(metrics_.poses_rejected.get("rate_limited"), 0u);
+  EXPECT_EQ(metrics_.closes.get("4100"), 0u);
+  EXPECT_FALSE(weak.expired());
+}
+
+// RFC 6455 §8.1: a text message that is not UTF-8 fails the connection with 1007 before any JSON
+// decoding (protocol.md §3); the close is counted under its code, not as an abnormal loss.
+TEST_F(AvatarSessionTest, InvalidUtf8TextClosesWith1007AndIsCounted) {
+  const auto weak = open_session();
+  start_reading();
+  send_text(kJoin);
+  send_text("{\"type\":\"ping\",\"t\":1,\"x\":\"\xff\"}");
+  ASSERT_TRUE(run_until([&] { return client_error_ == websocket::error::closed; }));
+  EXPECT_EQ(client_.reason().code, 1007);
+  EXPECT_EQ(metrics_.closes.get("1007"), 1u);
+  EXPECT_EQ(metrics_.closes.get("abnormal"), 0u);
+  EXPECT_TRUE(run_until([&] { return ended(weak); }));
+}
+
+// Binary messages are poses (protocol.md §4, §6): binary garbage is a refused pose (bad_pose
+// with the decode error's name, counted by reason), and 120 in a row close with 4007, never 4000.
+TEST_F(AvatarSessionTest, BinaryGarbageIsABadPoseAndPersistentGarbageClosesWith4007) {
+  config_.pose_rate_hz = 100000;  // the garbage arrives at once; the rate budget is not under test
+  config_.pose_burst = 1000;
+  const auto weak = open_session();
+  start_reading();
+  send_text(kJoin);
+  const std::vector<std::uint8_t> garbage = {'h', 'e', 'l', 'l', 'o'};
+  send_binary(garbage);
+  run_for(std::chrono::milliseconds(20));
+  const auto errors = received_of_type("error");
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find(R"("code":"bad_pose","message":"bad_version")"), std::string::npos)
+      << errors[0];
+  EXPECT_EQ(metrics_.poses_rejected.get("bad_version"), 1u);
+  for (int i = 1; i < PoseGuardLimits{}.max_consecutive_invalid; ++i)
+    send_binary(garbage);
+  ASSERT_TRUE(run_until([&] { return client_error_ == websocket::error::closed; }));
+  EXPECT_EQ(client_.reason().code, 4007);
+  EXPECT_EQ(metrics_.closes.get("4007"), 1u);
+  EXPECT_EQ(metrics_.closes.get("4000"), 0u);
+  EXPECT_EQ(metrics_.poses_rejected.get("bad_version"), 120u);
+  EXPECT_TRUE(run_until([&] { return ended(weak); }));
 }
 
 }  // namespace

@@ -70,6 +70,12 @@ export const MAX_ERROR_MESSAGE_BYTES = 256;
 export const MAX_POSE_RATE_HZ = 120;
 // Depth of the server's pose token bucket.
 export const POSE_BURST = 30;
+// Sustained rate of control messages (every text message but a JSON pose: join, calibrate, leave,
+// ping, and text that does not decode); a token bucket of its own, so pings never spend the pose
+// budget.
+export const MAX_CONTROL_RATE_HZ = 10;
+// Depth of the server's control-message token bucket.
+export const CONTROL_BURST = 20;
 // Slowest tick (frame) rate a welcome may announce.
 export const MIN_TICK_RATE_HZ = 30;
 // Fastest tick (frame) rate a welcome may announce.
@@ -205,6 +211,11 @@ export const CloseCode = {
   Normal: 1000,
   // Server shutting down (SIGINT/SIGTERM).
   GoingAway: 1001,
+  // RFC 6455 protocol error: a malformed WebSocket frame; the WebSocket layer fails the connection.
+  WebsocketProtocolError: 1002,
+  // RFC 6455 invalid frame payload data: a text message that is not valid UTF-8; the WebSocket
+  // layer fails the connection before any JSON decoding.
+  InvalidPayload: 1007,
   // Generic policy refusal.
   PolicyViolation: 1008,
   // A message above kMaxClientMessageBytes.
@@ -229,7 +240,7 @@ export const CloseCode = {
   // Invalid poses persisted (see protocol.md).
   InvalidInput: 4007,
   // 4100–4199: overload; retry later with backoff.
-  // Sustained pose rate far above the limit.
+  // Sustained pose or control-message rate far above its limit.
   RateLimited: 4100,
   // The client stopped reading frames.
   SlowConsumer: 4101,

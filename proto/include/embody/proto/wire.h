@@ -123,6 +123,12 @@ inline constexpr std::size_t kMaxErrorMessageBytes = 256;
 inline constexpr double kMaxPoseRateHz = 120.0;
 // Depth of the server's pose token bucket.
 inline constexpr double kPoseBurst = 30.0;
+// Sustained rate of control messages (every text message but a JSON pose: join, calibrate, leave,
+// ping, and text that does not decode); a token bucket of its own, so pings never spend the pose
+// budget.
+inline constexpr double kMaxControlRateHz = 10.0;
+// Depth of the server's control-message token bucket.
+inline constexpr double kControlBurst = 20.0;
 // Slowest tick (frame) rate a welcome may announce.
 inline constexpr std::uint32_t kMinTickRateHz = 30;
 // Fastest tick (frame) rate a welcome may announce.
@@ -302,7 +308,7 @@ enum class ErrorCode : std::uint8_t {
   kAlreadyJoined = 2,
   // A pose failed validation (non-fatal: the pose is dropped and counted).
   kBadPose = 3,
-  // Poses above kMaxPoseRateHz (non-fatal: dropped).
+  // Poses above kMaxPoseRateHz, or control messages above kMaxControlRateHz (non-fatal: dropped).
   kRateLimited = 4,
   // The room has kMaxAvatarsPerFrame members.
   kRoomFull = 5,
@@ -336,6 +342,11 @@ enum class CloseCode : std::uint16_t {
   kNormal = 1000,
   // Server shutting down (SIGINT/SIGTERM).
   kGoingAway = 1001,
+  // RFC 6455 protocol error: a malformed WebSocket frame; the WebSocket layer fails the connection.
+  kWebsocketProtocolError = 1002,
+  // RFC 6455 invalid frame payload data: a text message that is not valid UTF-8; the WebSocket
+  // layer fails the connection before any JSON decoding.
+  kInvalidPayload = 1007,
   // Generic policy refusal.
   kPolicyViolation = 1008,
   // A message above kMaxClientMessageBytes.
@@ -364,7 +375,7 @@ enum class CloseCode : std::uint16_t {
 
   // 4100–4199: overload; retry later with backoff.
 
-  // Sustained pose rate far above the limit.
+  // Sustained pose or control-message rate far above its limit.
   kRateLimited = 4100,
   // The client stopped reading frames.
   kSlowConsumer = 4101,
@@ -387,12 +398,14 @@ enum class CloseCode : std::uint16_t {
   // No pose for the idle timeout.
   kIdleTimeout = 4902,
 };
-inline constexpr std::size_t kCloseCodeCount = 21;
+inline constexpr std::size_t kCloseCodeCount = 23;
 // Each close code with its stable name (to_string).
 inline constexpr std::array<std::pair<CloseCode, std::string_view>, kCloseCodeCount>
     kCloseCodeNames = {{
         {CloseCode::kNormal, "normal"},
         {CloseCode::kGoingAway, "going_away"},
+        {CloseCode::kWebsocketProtocolError, "websocket_protocol_error"},
+        {CloseCode::kInvalidPayload, "invalid_payload"},
         {CloseCode::kPolicyViolation, "policy_violation"},
         {CloseCode::kMessageTooBig, "message_too_big"},
         {CloseCode::kInternalError, "internal_error"},
