@@ -91,6 +91,12 @@ namespace Embody.Client
         public const double MaxPoseRateHz = 120.0;
         // Depth of the server's pose token bucket.
         public const double PoseBurst = 30.0;
+        // Sustained rate of control messages (every text message but a JSON pose: join, calibrate,
+        // leave, ping, and text that does not decode); a token bucket of its own, so pings never
+        // spend the pose budget.
+        public const double MaxControlRateHz = 10.0;
+        // Depth of the server's control-message token bucket.
+        public const double ControlBurst = 20.0;
         // Slowest tick (frame) rate a welcome may announce.
         public const uint MinTickRateHz = 30;
         // Fastest tick (frame) rate a welcome may announce.
@@ -220,6 +226,8 @@ namespace Embody.Client
             {
                 {1000, "normal"},
                 {1001, "going_away"},
+                {1002, "websocket_protocol_error"},
+                {1007, "invalid_payload"},
                 {1008, "policy_violation"},
                 {1009, "message_too_big"},
                 {1011, "internal_error"},
@@ -331,7 +339,8 @@ namespace Embody.Client
         AlreadyJoined = 2,
         // A pose failed validation (non-fatal: the pose is dropped and counted).
         BadPose = 3,
-        // Poses above kMaxPoseRateHz (non-fatal: dropped).
+        // Poses above kMaxPoseRateHz, or control messages above kMaxControlRateHz (non-fatal:
+        // dropped).
         RateLimited = 4,
         // The room has kMaxAvatarsPerFrame members.
         RoomFull = 5,
@@ -351,6 +360,12 @@ namespace Embody.Client
         Normal = 1000,
         // Server shutting down (SIGINT/SIGTERM).
         GoingAway = 1001,
+        // RFC 6455 protocol error: a malformed WebSocket frame; the WebSocket layer fails the
+        // connection.
+        WebsocketProtocolError = 1002,
+        // RFC 6455 invalid frame payload data: a text message that is not valid UTF-8; the
+        // WebSocket layer fails the connection before any JSON decoding.
+        InvalidPayload = 1007,
         // Generic policy refusal.
         PolicyViolation = 1008,
         // A message above kMaxClientMessageBytes.
@@ -375,7 +390,7 @@ namespace Embody.Client
         // Invalid poses persisted (see protocol.md).
         InvalidInput = 4007,
         // 4100–4199: overload; retry later with backoff.
-        // Sustained pose rate far above the limit.
+        // Sustained pose or control-message rate far above its limit.
         RateLimited = 4100,
         // The client stopped reading frames.
         SlowConsumer = 4101,
