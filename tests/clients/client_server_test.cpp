@@ -110,6 +110,20 @@ TEST(ClientServer, JoinsAndGetsAWelcomeWithItsAvatar) {
   EXPECT_EQ(client.state(), ClientState::kStopped);
 }
 
+TEST(ClientServer, PosePeriodIsOneTickOfTheWelcome) {
+  test::ServerProcess server(0, {"--tick-hz", "30"});
+  ASSERT_TRUE(server.started());
+  Client client(options_for(server, "ticker"));
+  EXPECT_EQ(client.pose_period(), std::chrono::nanoseconds(1'000'000'000 / 60));  // no welcome yet
+  client.start();
+  ASSERT_TRUE(run_loop(client, 5s, [&](const Event& e) {
+    return std::holds_alternative<proto::WelcomeMessage>(e);
+  }));
+  EXPECT_EQ(client.tick_rate_hz(), 30u);
+  EXPECT_EQ(client.pose_period(), std::chrono::nanoseconds(1'000'000'000 / 30));
+  client.stop();
+}
+
 TEST(ClientServer, FramesCarryTheLastSeqOfOurOwnPoses) {
   test::ServerProcess server;
   ASSERT_TRUE(server.started());

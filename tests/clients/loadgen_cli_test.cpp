@@ -67,4 +67,42 @@ TEST(LoadgenCli, ShortRunWithEveryFaultModeReportsHealthyUsersApart) {
   std::filesystem::remove(json);
 }
 
+// By default the load generator sends poses at the tick rate of the welcome (30 Hz here), and
+// with --server-pid it reports the server's CPU per message over the window.
+TEST(LoadgenCli, PacesAtTheWelcomesTickRateAndReportsTheServersCostPerMessage) {
+  embody::test::ServerProcess server(0, {"--tick-hz", "30"});
+  ASSERT_TRUE(server.started());
+  const std::string json =
+      (std::filesystem::temp_directory_path() / "embody-loadgen-rate-test.json").string();
+  int status = 0;
+  const std::string out =
+      run_command(kLoadgen + " --url " + server.url() +
+                      " --users 10 --room-size 10 --ramp 0.2 --warmup 0.5 --duration 2 --progress 0"
+                      " --server-pid " +
+                      std::to_string(server.pid()) + " --json " + json + " 2>&1",
+                  status);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << out;
+  std::ifstream in(json);
+  const nlohmann::json doc = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_FALSE(doc.is_discarded()) << out;
+  EXPECT_EQ(doc["tick_rate_hz"], 30);
+  EXPECT_EQ(doc["config"]["rate_hz"], 30.0);
+  EXPECT_TRUE(doc["config"]["rate_follows_tick"].get<bool>());
+  const auto& s = doc["server_process"];
+  // 10 users: ~300 poses in and ~300 frames out a second (a loaded machine may lose a few).
+  EXPECT_GT(s["messages_in_per_s"].get<double>(), 200.0);
+  EXPECT_LT(s["messages_in_per_s"].get<double>(), 330.0);  // not 72 Hz: that would be 720
+  EXPECT_GT(s["messages_out_per_s"].get<double>(), 200.0);
+  EXPECT_LT(s["messages_out_per_s"].get<double>(), 330.0);
+  EXPECT_GE(s["cpu_us_per_message"].get<double>(), 0.0);
+  EXPECT_NEAR(
+      s["cpu_pct_of_one_core"].get<double>(),
+      s["cpu_user_pct_of_one_core"].get<double>() + s["cpu_kernel_pct_of_one_core"].get<double>(),
+      1e-6);
+  EXPECT_GT(doc["loadgen_pacing_steps"].get<double>(), 0.0);
+  EXPECT_NE(out.find("us of CPU per message"), std::string::npos) << out;
+  EXPECT_NE(out.find("pacing:"), std::string::npos) << out;
+  std::filesystem::remove(json);
+}
+
 }  // namespace

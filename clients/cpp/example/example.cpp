@@ -1,6 +1,6 @@
 // embody-client-example: the smallest game loop on embody_client. Joins a room, streams a
-// standing user who slowly turns (HMD at 1.6 m, hands at the hips) at 72 Hz, and prints what the
-// server says.
+// standing user who slowly turns (HMD at 1.6 m, hands at the hips) at the server's tick rate, and
+// prints what the server says.
 //
 //   embody-client-example [URL] [ROOM] [SECONDS]
 //   embody-client-example ws://127.0.0.1:8080/v1/avatar lobby 5
@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
                       d->will_retry ? ", retrying" : "");
         }
       });
-      next += std::chrono::microseconds(13889);  // 72 Hz
+      next += client.pose_period();  // one pose a tick
       std::this_thread::sleep_until(next);
     }
     client.stop();

@@ -45,7 +45,9 @@ using client::CloseInfo;
 using client::Connection;
 using client::ConnectionHandler;
 
-constexpr std::size_t kPhases = 16;     // pacing groups per shard
+constexpr std::size_t kPhases = 16;  // pacing groups per shard
+// With --rate tick, users pace at this rate (the server's default tick) until a welcome says.
+constexpr double kAssumedTickHz = 60.0;
 constexpr std::size_t kSendRing = 256;  // remembered send times per user (seq & 255)
 constexpr std::int64_t kChurnRejoinUs = 200'000;
 
@@ -110,6 +112,7 @@ class User final : public ConnectionHandler {
   std::uint64_t bytes_up_total = 0;
   std::uint64_t bytes_down_total = 0;
   std::uint64_t poses_sent = 0;
+  std::uint64_t poses_in_window = 0;  // valid and invalid, sent while measuring
   std::uint64_t invalid_sent = 0;
   std::uint64_t connects = 0;
   std::uint64_t connect_errors = 0;
@@ -162,7 +165,9 @@ struct Shard {
   std::chrono::nanoseconds step_period{0};
   Clock::time_point next_step;
   Clock::time_point started;
-  std::uint64_t late_steps = 0;  // pacing steps skipped because a whole period was missed
+  std::uint64_t late_steps = 0;    // pacing steps skipped because a whole period was missed
+  std::uint64_t steps_before = 0;  // pacing steps taken before the last change of rate
+  double paced_hz = 0.0;           // poses per second per user now
   bool stopping = false;
   std::array<LatencyHistogram, kRoles> latency{LatencyHistogram(10, 1), LatencyHistogram(10, 1),
                                                LatencyHistogram(10, 1), LatencyHistogram(10, 1)};
@@ -192,11 +197,25 @@ struct Shard {
   std::atomic<std::uint64_t> frames{0};
 
   void start() {
-    step_period = std::chrono::duration_cast<std::chrono::nanoseconds>(
-        std::chrono::duration<double>(1.0 / (plan.options.rate_hz * kPhases)));
-    started = Clock::now();
+    pace_at(plan.options.rate_hz > 0.0 ? plan.options.rate_hz : kAssumedTickHz);
     next_step = started;
     schedule();
+  }
+
+  // Pacing at hz from now on: the clock the steps are due by restarts, the counts carry on.
+  void pace_at(double hz) {
+    paced_hz = hz;
+    step_period = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::duration<double>(1.0 / (hz * kPhases)));
+    started = Clock::now();
+    steps_before += step_index;
+    step_index = 0;
+  }
+
+  // With --rate tick, the first welcome's tick rate replaces the assumed one.
+  void follow_tick_rate(std::uint32_t tick_hz) {
+    if (plan.options.rate_hz == 0.0 && tick_hz > 0 && static_cast<double>(tick_hz) != paced_hz)
+      pace_at(static_cast<double>(tick_hz));
   }
 
   void schedule() {
@@ -362,8 +381,10 @@ void User::send_pose(std::int64_t now_us) {
     connection_->send_pose(pose);
     ++poses_sent;
   }
-  if (plan_.in_window(now_us))
+  if (plan_.in_window(now_us)) {
     bytes_up_window += bytes;
+    ++poses_in_window;
+  }
 }
 
 void User::on_open() {
@@ -382,6 +403,7 @@ void User::on_message(const proto::ServerMessage& message) {
     ever_joined = true;
     avatar_id_ = w->avatar_id;
     tick_rate_hz = w->tick_rate_hz;
+    shard_.follow_tick_rate(w->tick_rate_hz);
     const std::int64_t now = plan_.now_us();
     joined_at_us_ = now;
     if (role == Role::kChurn) {
@@ -593,6 +615,7 @@ struct GroupResult {
   std::uint64_t bytes_up = 0, bytes_down = 0;
   std::uint64_t connect_errors = 0, join_errors = 0, disconnects = 0, churn_cycles = 0;
   std::uint64_t server_errors = 0, decode_errors = 0, poses_sent = 0, invalid_sent = 0;
+  std::uint64_t whole_window_poses = 0;  // poses sent in the window by whole-window users
 };
 
 double quantile(std::vector<double> v, double q) {
@@ -665,10 +688,13 @@ int run(const Options& options) {
                                                  i / options.room_size, i % options.room_size, at));
   }
 
+  char rate_text[32] = "tick-rate";
+  if (options.rate_hz > 0.0)
+    std::snprintf(rate_text, sizeof rate_text, "%g Hz", options.rate_hz);
   std::fprintf(stderr,
-               "embody-loadgen: %d users in %d rooms of %d, %g Hz, ramp %g s + warmup %g s, "
+               "embody-loadgen: %d users in %d rooms of %d, %s poses, ramp %g s + warmup %g s, "
                "measuring %g s, %d io thread(s) -> %s\n",
-               users, rooms, options.room_size, options.rate_hz, options.ramp_s, options.warmup_s,
+               users, rooms, options.room_size, rate_text, options.ramp_s, options.warmup_s,
                options.duration_s, options.io_threads, plan.url.to_string().c_str());
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -689,6 +715,16 @@ int run(const Options& options) {
     threads.emplace_back([shard] { shard->io.run(); });
   }
 
+  std::string metrics_url = options.metrics_url;
+  if (metrics_url.empty()) {
+    metrics_url = "http://" + plan.url.host_header() + "/metrics";
+  }
+  const bool scrape =
+      metrics_url != "none" && (!plan.url.tls || metrics_url.rfind("http://", 0) == 0);
+  // The server's message counters when the window opens (the scrape at the end gives the rest):
+  // server CPU per message is over the same window as its CPU time.
+  std::map<std::string, double> metrics_window_start;
+
   // The main thread samples /proc, prints progress and ends the run.
   double next_progress_s = options.progress_s;
   bool window_started = false;
@@ -700,6 +736,12 @@ int run(const Options& options) {
       self_window_start = sample_process(0);
       if (options.server_pid)
         server_window_start = sample_process(options.server_pid);
+      if (scrape) {
+        std::string scrape_error;
+        const std::string text = http_get(metrics_url, scrape_error);
+        if (scrape_error.empty())
+          metrics_window_start = parse_prometheus(text);
+      }
     }
     const double t_s = static_cast<double>(now) * 1e-6;
     if (options.progress_s > 0 && t_s >= next_progress_s) {
@@ -737,15 +779,11 @@ int run(const Options& options) {
   // Scrape while the users are still connected (gauges), then close everyone.
   std::map<std::string, double> metrics;
   std::string metrics_error;
-  std::string metrics_url = options.metrics_url;
-  if (metrics_url.empty()) {
-    metrics_url = "http://" + plan.url.host_header() + "/metrics";
-  }
-  if (metrics_url != "none" && !plan.url.tls) {
+  if (scrape) {
     const std::string text = http_get(metrics_url, metrics_error);
     if (metrics_error.empty())
       metrics = parse_prometheus(text);
-  } else if (plan.url.tls && metrics_url.rfind("http://", 0) != 0) {
+  } else if (metrics_url != "none") {
     metrics_error = "skipped";
   }
   for (auto& s : shards) {
@@ -776,10 +814,13 @@ int run(const Options& options) {
   nlohmann::json per_user = nlohmann::json::array();
   std::map<std::uint16_t, std::uint64_t> closes;
   std::map<std::string, std::uint64_t> errors;
-  std::uint64_t frame_decodes = 0, frame_reuses = 0, late_steps = 0;
+  std::uint64_t frame_decodes = 0, frame_reuses = 0, late_steps = 0, pacing_steps = 0;
+  double paced_hz = 0.0;  // the pose rate the shards ended with
   for (auto& s : shards) {
     frame_decodes += s->frame_decodes;
     late_steps += s->late_steps;
+    pacing_steps += s->steps_before + s->step_index;
+    paced_hz = std::max(paced_hz, s->paced_hz);
     frame_reuses += s->frame_reuses;
     for (std::size_t r = 0; r < kRoles; ++r)
       groups[r].latency.merge(s->latency[r]);
@@ -796,6 +837,7 @@ int run(const Options& options) {
       if (u->joined_whole_window) {
         ++g.whole_window;
         g.user_fps.push_back(static_cast<double>(u->frames_in_window) / window_s);
+        g.whole_window_poses += u->poses_in_window;
       }
       if (u->latency.count() > 0)
         g.user_p99_ms.push_back(u->latency.percentile_ms(0.99));
@@ -842,7 +884,7 @@ int run(const Options& options) {
   std::printf(
       "\nembody-loadgen: %d users in %d rooms of %d, %g Hz poses, %.1f s measured, "
       "server tick %u Hz%s\n",
-      users, rooms, options.room_size, options.rate_hz, window_s, tick_rate,
+      users, rooms, options.room_size, paced_hz, window_s, tick_rate,
       interrupted ? " (INTERRUPTED)" : "");
   std::printf(
       "latency = pose sent -> first frame carrying its seq, ms; fps per user over the "
@@ -935,27 +977,74 @@ int run(const Options& options) {
               closes_text.empty() ? " none" : closes_text.c_str(),
               errors_text.empty() ? " none" : errors_text.c_str());
 
+  // ---- CPU per message and per user, and whether the load generator kept its pacing ----
+  // Messages through the server in the window: WebSocket messages in (embody_messages_in_total:
+  // poses, joins, pings) plus frames out (embody_frames_sent_total), from the scrapes at the
+  // window's start and end; 0 when either scrape failed.
+  const auto window_delta = [&](std::string_view name) {
+    if (metrics_window_start.empty() || metrics.empty())
+      return 0.0;
+    return metric_sum(metrics, name) - metric_sum(metrics_window_start, name);
+  };
+  const double messages_in = window_delta("embody_messages_in_total");
+  const double messages_out = window_delta("embody_frames_sent_total");
+  const double messages = messages_in + messages_out;
   const double self_cpu = self_window_end.cpu_s - self_window_start.cpu_s;
+  const double self_user = self_window_end.user_s - self_window_start.user_s;
+  const double self_sys = self_window_end.sys_s - self_window_start.sys_s;
+  const double pct = 100.0 / window_s;
   nlohmann::json json_server = nlohmann::json::object();
   if (options.server_pid && server_window_start.ok && server_window_end.ok) {
     const double cpu = server_window_end.cpu_s - server_window_start.cpu_s;
+    const double user = server_window_end.user_s - server_window_start.user_s;
+    const double sys = server_window_end.sys_s - server_window_start.sys_s;
+    const double us_per_message = messages > 0 ? cpu * 1e6 / messages : 0.0;
+    const double pct_per_user = users > 0 ? cpu * pct / users : 0.0;
     std::printf(
-        "server pid %d: CPU %.0f %% of one core while measuring, RSS start %.1f MB, "
-        "end of window %.1f MB, peak %.1f MB\n",
-        options.server_pid, 100.0 * cpu / window_s, server_start.rss_mb, server_window_end.rss_mb,
-        server_rss_peak);
+        "server pid %d: CPU %.0f %% of one core while measuring (user %.0f %%, kernel %.0f %%), "
+        "RSS start %.1f MB, end of window %.1f MB, peak %.1f MB\n",
+        options.server_pid, cpu * pct, user * pct, sys * pct, server_start.rss_mb,
+        server_window_end.rss_mb, server_rss_peak);
+    std::printf(
+        "server cost: %.2f us of CPU per message (user %.2f + kernel %.2f; %.0f messages/s = "
+        "%.0f in + %.0f frames out), %.3f %% of a core per user\n",
+        us_per_message, messages > 0 ? user * 1e6 / messages : 0.0,
+        messages > 0 ? sys * 1e6 / messages : 0.0, messages / window_s, messages_in / window_s,
+        messages_out / window_s, pct_per_user);
     json_server = {{"pid", options.server_pid},
-                   {"cpu_pct_of_one_core", 100.0 * cpu / window_s},
+                   {"cpu_pct_of_one_core", cpu * pct},
+                   {"cpu_user_pct_of_one_core", user * pct},
+                   {"cpu_kernel_pct_of_one_core", sys * pct},
+                   {"messages_in_per_s", messages_in / window_s},
+                   {"messages_out_per_s", messages_out / window_s},
+                   {"cpu_us_per_message", us_per_message},
+                   {"cpu_user_us_per_message", messages > 0 ? user * 1e6 / messages : 0.0},
+                   {"cpu_kernel_us_per_message", messages > 0 ? sys * 1e6 / messages : 0.0},
+                   {"cpu_pct_per_user", pct_per_user},
                    {"rss_mb_start", server_start.rss_mb},
                    {"rss_mb_window_end", server_window_end.rss_mb},
                    {"rss_mb_window_max", server_rss_window_max},
                    {"rss_mb_peak", server_rss_peak}};
   }
+  // Pacing: the healthy users present for the whole window should have sent rate x window poses
+  // each, and the shards should not have skipped pacing steps. A run that misses either measured
+  // the load generator's own queueing as much as the server.
+  const GroupResult& paced = groups[0];
+  const double poses_expected = paced.whole_window * paced_hz * window_s;
+  const double poses_kept =
+      poses_expected > 0 ? static_cast<double>(paced.whole_window_poses) / poses_expected : 1.0;
+  const double late_share =
+      pacing_steps > 0 ? static_cast<double>(late_steps) / static_cast<double>(pacing_steps) : 0.0;
+  const bool loadgen_behind = poses_kept < 0.97 || late_share > 0.01;
   std::printf(
-      "loadgen: CPU %.0f %% of one core while measuring; %llu frames decoded, %llu reused "
-      "from the room cache, %llu pacing steps skipped (loadgen behind)\n",
-      100.0 * self_cpu / window_s, static_cast<unsigned long long>(frame_decodes),
-      static_cast<unsigned long long>(frame_reuses), static_cast<unsigned long long>(late_steps));
+      "loadgen: CPU %.0f %% of one core while measuring (user %.0f %%, kernel %.0f %%), %.3f %% "
+      "per user; %llu frames decoded, %llu reused from the room cache; pacing: %.1f %% of the "
+      "poses due sent, %llu of %llu pacing steps skipped -> %s\n",
+      self_cpu * pct, self_user * pct, self_sys * pct, users > 0 ? self_cpu * pct / users : 0.0,
+      static_cast<unsigned long long>(frame_decodes), static_cast<unsigned long long>(frame_reuses),
+      100.0 * poses_kept, static_cast<unsigned long long>(late_steps),
+      static_cast<unsigned long long>(pacing_steps),
+      loadgen_behind ? "BEHIND: this run measured the load generator" : "kept its pacing");
 
   nlohmann::json json_metrics = nlohmann::json::object();
   if (!metrics.empty()) {
@@ -1025,7 +1114,8 @@ int run(const Options& options) {
                             {"users", users},
                             {"rooms", rooms},
                             {"room_size", options.room_size},
-                            {"rate_hz", options.rate_hz},
+                            {"rate_hz", paced_hz},
+                            {"rate_follows_tick", options.rate_hz == 0.0},
                             {"ramp_s", options.ramp_s},
                             {"warmup_s", options.warmup_s},
                             {"duration_s", options.duration_s},
@@ -1039,7 +1129,13 @@ int run(const Options& options) {
                           {"closes_by_server", json_closes},
                           {"error_messages", json_errors},
                           {"server_process", json_server},
-                          {"loadgen_cpu_pct_of_one_core", 100.0 * self_cpu / window_s},
+                          {"loadgen_cpu_pct_of_one_core", self_cpu * pct},
+                          {"loadgen_cpu_user_pct_of_one_core", self_user * pct},
+                          {"loadgen_cpu_kernel_pct_of_one_core", self_sys * pct},
+                          {"loadgen_cpu_pct_per_user", users > 0 ? self_cpu * pct / users : 0.0},
+                          {"loadgen_poses_sent_share", poses_kept},
+                          {"loadgen_pacing_steps", pacing_steps},
+                          {"loadgen_behind", loadgen_behind},
                           {"loadgen_frame_decodes", frame_decodes},
                           {"loadgen_frame_reuses", frame_reuses},
                           {"loadgen_late_pacing_steps", late_steps},

@@ -26,7 +26,10 @@ Load
   --users N             simulated users (default 100)
   --room-size M         users per room; rooms are PREFIX-0, PREFIX-1, ... (default 20)
   --room-prefix PREFIX  (default load)
-  --rate HZ             poses per second per user, 1..120 (default 72)
+  --rate HZ|tick        poses per second per user, 1..120, or `tick`: the tick rate the
+                        server's welcome announces (default; a pose that a later one replaces
+                        before the tick takes it is wasted work on both ends). VR headsets send
+                        at their display rate instead: --rate 72, 90 or 120
   --ramp S              connections start evenly over S seconds (default 2)
   --warmup S            after the ramp, S seconds before measuring (default 1)
   --duration S          measured seconds (default 10). The whole run is bounded by
@@ -45,9 +48,10 @@ Fault modes (shares of the users, disjoint; the rest are "healthy" and reported 
 
 Report
   --json FILE           also write the results as JSON to FILE ('-' for stdout)
-  --metrics-url URL     scrape this at the end (default http://HOST:PORT/metrics of --url;
-                        'none' to skip)
-  --server-pid PID      sample the server's CPU and RSS from /proc during the run
+  --metrics-url URL     scrape this when the window opens and at the end (default
+                        http://HOST:PORT/metrics of --url; 'none' to skip)
+  --server-pid PID      sample the server's CPU (user and kernel, per message in and out
+                        over the window from /metrics, per user) and RSS from /proc
   --progress S          a progress line every S seconds on stderr (default 1; 0: none)
   --seed N              fault-role and timing seed (default 1)
 
@@ -92,7 +96,8 @@ Options parse_options(int argc, char** argv) {
     } else if (arg == "--room-prefix") {
       o.room_prefix = value();
     } else if (arg == "--rate") {
-      o.rate_hz = number(arg, value());
+      const std::string v = value();
+      o.rate_hz = v == "tick" ? 0.0 : number(arg, v);
     } else if (arg == "--ramp") {
       o.ramp_s = number(arg, value());
     } else if (arg == "--warmup") {
@@ -141,7 +146,8 @@ Options parse_options(int argc, char** argv) {
                                             " exceeds --max-connections " +
                                             std::to_string(o.max_connections));
   require(o.room_size >= 1 && o.room_size <= 64, "--room-size must be 1..64");
-  require(o.rate_hz >= 1.0 && o.rate_hz <= 120.0, "--rate must be 1..120");
+  require(o.rate_hz == 0.0 || (o.rate_hz >= 1.0 && o.rate_hz <= 120.0),
+          "--rate must be 1..120 or tick");
   require(o.ramp_s >= 0.0 && o.ramp_s <= 600.0, "--ramp must be 0..600");
   require(o.warmup_s >= 0.0 && o.warmup_s <= 600.0, "--warmup must be 0..600");
   require(o.duration_s > 0.0 && o.duration_s <= 3600.0, "--duration must be > 0 and <= 3600");

@@ -12,7 +12,7 @@ struct Options {
   int users = 100;
   int room_size = 20;
   std::string room_prefix = "load";
-  double rate_hz = 72.0;
+  double rate_hz = 0.0;  // poses/s per user; 0: the tick rate of the server's welcome
   double ramp_s = 2.0;
   double warmup_s = 1.0;
   double duration_s = 10.0;

@@ -76,8 +76,9 @@ ProcSample sample_process(int pid) {
   if (values.size() < 13)
     return s;
   const double ticks = static_cast<double>(::sysconf(_SC_CLK_TCK));
-  s.cpu_s =
-      (std::strtod(values[11].c_str(), nullptr) + std::strtod(values[12].c_str(), nullptr)) / ticks;
+  s.user_s = std::strtod(values[11].c_str(), nullptr) / ticks;
+  s.sys_s = std::strtod(values[12].c_str(), nullptr) / ticks;
+  s.cpu_s = s.user_s + s.sys_s;
   std::ifstream status(base + "/status");
   while (std::getline(status, line)) {
     if (line.rfind("VmRSS:", 0) == 0) {

@@ -33,11 +33,14 @@ class LatencyHistogram {
   std::int64_t max_us_ = 0;
 };
 
-// CPU time (user + system) in seconds and resident memory of a process, from /proc/<pid>/stat
-// and /proc/<pid>/status. ok = false when the process is gone or /proc is unreadable.
+// CPU time in seconds (user, kernel and their sum; the kernel's 10 ms clock ticks, so figures
+// are meaningful over seconds) and resident memory of a process, from /proc/<pid>/stat and
+// /proc/<pid>/status. ok = false when the process is gone or /proc is unreadable.
 struct ProcSample {
   bool ok = false;
-  double cpu_s = 0.0;
+  double user_s = 0.0;
+  double sys_s = 0.0;
+  double cpu_s = 0.0;  // user_s + sys_s
   double rss_mb = 0.0;
 };
 ProcSample sample_process(int pid);  // 0: this process

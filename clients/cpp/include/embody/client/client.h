@@ -128,6 +128,14 @@ class Client {
   ClientState state() const noexcept { return state_.load(std::memory_order_acquire); }
   std::uint16_t avatar_id() const noexcept { return avatar_id_.load(std::memory_order_acquire); }
   std::uint32_t tick_rate_hz() const noexcept { return tick_rate_hz_.load(); }
+  // How often to send a pose: one tick of the welcome's tick_rate_hz (1/60 s before the first
+  // welcome). The server solves each avatar once a tick from its latest pose, so a pose that a
+  // later one replaces before the tick is work for nothing on both ends. A VR client may send at
+  // its display rate instead (72, 90, 120 Hz: within proto::kMaxPoseRateHz).
+  std::chrono::nanoseconds pose_period() const noexcept {
+    const std::uint32_t hz = tick_rate_hz();
+    return std::chrono::nanoseconds(1'000'000'000 / (hz != 0 ? hz : 60));
+  }
   ClientStats stats() const;
   // Seconds on the client's clock (steady, from construction); what send_pose puts in poses.
   double now_s() const;
