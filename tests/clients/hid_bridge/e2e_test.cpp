@@ -184,6 +184,16 @@ class Observer {
             calibrated_at = std::chrono::steady_clock::now();
           }
         } else if (const auto* f = std::get_if<client::FrameReceived>(&e)) {
+          if (bridge_id_ && !calibrated_at) {
+            // The bridge may have rejoined (and been calibrated) before this observer did, so its
+            // avatar_updated went by unseen: an avatar is in frames only once calibrated (protocol
+            // §1), so its first frame counts as the calibration.
+            for (const proto::AvatarState& s : f->frame.avatars) {
+              if (s.avatar_id == *bridge_id_ && s.last_seq > 0) {
+                calibrated_at = std::chrono::steady_clock::now();
+              }
+            }
+          }
           if (!bridge_id_ || !calibrated_at ||
               std::chrono::steady_clock::now() - *calibrated_at < settle) {
             continue;

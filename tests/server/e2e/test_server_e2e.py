@@ -467,8 +467,11 @@ def test_recorded_session_replays_to_identical_frames(start_server, server_binar
     s.stop()
     files = list(tmp_path.glob("rec-*.embrec"))
     assert len(files) == 1
+    # The replay solves with the gait the recording server ran: the match gait's database from the
+    # same clips (conftest gives every server --mocap-dir data/mocap).
     out = subprocess.run([server_binary, "--replay", str(files[0]), "--replay-frames-out",
-                          str(tmp_path / "frames.bin")], capture_output=True, text=True, timeout=60)
+                          str(tmp_path / "frames.bin"), "--mocap-dir", str(REPO / "data/mocap")],
+                         capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stdout + out.stderr
     assert "mismatches=0" in out.stdout
     ticks = int(out.stdout.split("ticks=")[1].split()[0])
