@@ -94,7 +94,7 @@ int replay(const Config& config) {
   const embody::core::MotionDatabase db = storage.view();
   const ReplayResult r =
       replay_recording(config.replay_file, config.replay_frames_out, config.frame_debug,
-                       config.gait == "match" ? &db : nullptr);
+                       storage.poses.empty() ? nullptr : &db);
   if (!r.error.empty()) {
     Log(LogLevel::kError, "replay_failed").kv("error", r.error);
     return 2;

@@ -17,6 +17,8 @@ from websockets.asyncio.client import connect
 
 import wire
 
+REPO = pathlib.Path(__file__).resolve().parents[3]
+
 
 def run(coro):
     return asyncio.run(asyncio.wait_for(coro, timeout=30))
