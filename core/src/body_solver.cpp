@@ -156,7 +156,7 @@ CalibrationError BodySolver::calibrate(const BodyProfile& profile, const SolverP
         standing_eye_height_m_, ground_y_m_, standing.hmd.position_ws, q,
         standing.left_controller.position_ws + standing.left_controller.orientation_ws * to_wrist,
         standing.right_controller.position_ws + standing.right_controller.orientation_ws * to_wrist,
-        ankles);
+        ankles, match_search_phase_ * params.match_search_interval_s);
   }
   calibrated_ = true;
   first_step_ = true;

@@ -78,8 +78,10 @@ float familiarity(const MotionDatabase& db, float cost) {
 
 void MatchGait::reset(float eye_height_m, float ground_y_m, const glm::vec3& hmd_ws,
                       const glm::quat& hmd_orientation_ws, const glm::vec3& left_wrist_ws,
-                      const glm::vec3& right_wrist_ws, const std::array<glm::vec3, 2>& ankles_ws) {
+                      const glm::vec3& right_wrist_ws, const std::array<glm::vec3, 2>& ankles_ws,
+                      float search_phase_s) {
   *this = MatchGait{};
+  search_phase_s_ = search_phase_s;
   eye_height_m_ = eye_height_m;
   ground_y_m_ = ground_y_m;
   heading_ws_ = hmd_heading(hmd_orientation_ws, glm::vec3(0.f, 0.f, -1.f));
@@ -188,7 +190,8 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
       frames_[0] = 0;  // nothing is searchable (every clip shorter than min_left): play frame 0
       count_ = 1;
     }
-    since_search_s_ = 0.f;
+    since_search_s_ = search_phase_s_;  // the phase shifts the first interval only
+    search_phase_s_ = 0.f;
     search_due_ = false;
   }
 

@@ -12,6 +12,10 @@
 
 namespace embody::server {
 namespace {
+constexpr int kSearchPhases = 6;  // ticks in the match gait's 0.1 s search interval at 60 Hz
+}  // namespace
+
+namespace {
 
 using Clock = std::chrono::steady_clock;
 
@@ -163,6 +167,9 @@ void Hub::solve_room(Room& room, std::uint64_t tick) {
                                       ? core::SolverParams::match()
                                       : core::SolverParams::embody();
       a.solver.set_motion_database(options_.motion_database);
+      // Spread the avatars' searches over the ticks of a search interval (a search costs ~6 ticks'
+      // worth of an avatar's solve; in step they would overrun the tick together).
+      a.solver.set_match_search_phase(static_cast<float>(a.id % kSearchPhases) / kSearchPhases);
       core::CalibrationError err = a.solver.calibrate(profile, params, a.input);
       if (err == core::CalibrationError::height_out_of_range) {
         // Eye height implies an impossible stature (sitting, kneeling): keep the profile's height

@@ -106,6 +106,10 @@ class BodySolver {
   // keeps it. nullptr detaches it.
   void set_motion_database(const MotionDatabase* database) { motion_db_ = database; }
   const MotionDatabase* motion_database() const { return motion_db_; }
+  // When in its search interval this avatar's match gait searches, in [0, 1) of the interval
+  // (default 0); set before calibrate(). Many avatars calibrated on one tick search on one tick
+  // unless a server spreads them (embody-server gives each avatar id its share).
+  void set_match_search_phase(float phase) { match_search_phase_ = phase; }
   // The match gait's state (which frame plays, how often it searched), for tools and tests.
   const MatchGait& match_gait() const { return match_; }
 
@@ -158,6 +162,7 @@ class BodySolver {
   // match gait (MatchGait, drawing the lower body from a database of captured motion).
   Gait gait_{};
   const MotionDatabase* motion_db_ = nullptr;
+  float match_search_phase_ = 0.f;
   MatchGait match_{};
   MatchGaitOutput match_out_{};
   bool match_imbalanced_ = false;  // the previous tick's balance test, the match gait's guard

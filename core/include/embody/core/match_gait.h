@@ -45,9 +45,12 @@ class MatchGait {
  public:
   // Starts over: a still history at the standing pose, feet at `ankles_ws`, no frame yet (the
   // first step() searches). `eye_height_m` is the avatar's standing eye height above `ground_y_m`.
+  // `search_phase_s`: the first search's interval ends this much early, so avatars reset on one
+  // tick need not all search on the same later ticks (0 by default).
   void reset(float eye_height_m, float ground_y_m, const glm::vec3& hmd_ws,
              const glm::quat& hmd_orientation_ws, const glm::vec3& left_wrist_ws,
-             const glm::vec3& right_wrist_ws, const std::array<glm::vec3, 2>& ankles_ws);
+             const glm::vec3& right_wrist_ws, const std::array<glm::vec3, 2>& ankles_ws,
+             float search_phase_s = 0.f);
 
   // One tick. `imbalanced` is the balance test of the previous tick (θ > trigger).
   void step(const MotionDatabase& db, const SolverParams& params, float dt_s,
@@ -83,6 +86,7 @@ class MatchGait {
   float fraction_ = 0.f;  // between each frame and the next frame of its clip, in [0, 1)
   float since_search_s_ = 0.f;
   bool search_due_ = true;
+  float search_phase_s_ = 0.f;  // given to the first search (reset's search_phase_s)
   MatchPose offset_{
       glm::vec3(0.f),
       glm::vec3(0.f)};  // inertialization: old pose - new pose at the last jump, decaying
