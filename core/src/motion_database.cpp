@@ -21,6 +21,17 @@ int position_count(int frames) {
   return (frames + kMatchSearchStride - 1) / kMatchSearchStride;
 }
 
+// Sum of squared differences over the first n values, in index order (the search's block scoring
+// keeps the same order, so its costs have the same bits).
+float squared_distance(const float* a, const float* b, int n) {
+  float sum = 0.f;
+  for (int k = 0; k < n; ++k) {
+    const float d = a[k] - b[k];
+    sum += d * d;
+  }
+  return sum;
+}
+
 // Squared distance from a query to the nearest point of a box: a lower bound of the cost of
 // every frame inside it.
 float box_cost(const float* query, const float* lo, const float* hi) {
@@ -197,33 +208,15 @@ void project_query(const MotionDatabase& db, const float* standardised, float* o
 }
 
 float tracking_cost(const MotionDatabase& db, int frame, const float* query) {
-  const float* f = db.features.data() + std::size_t(frame) * F;
-  float sum = 0.f;
-  for (int k = 0; k < kFeatureFeet; ++k) {
-    const float d = f[k] - query[k];
-    sum += d * d;
-  }
-  return sum;
+  return squared_distance(db.features.data() + std::size_t(frame) * F, query, kFeatureFeet);
 }
 
 float frame_cost(const MotionDatabase& db, int frame, const float* query) {
-  const float* f = db.features.data() + std::size_t(frame) * F;
-  float sum = 0.f;
-  for (int k = 0; k < F; ++k) {
-    const float d = f[k] - query[k];
-    sum += d * d;
-  }
-  return sum;
+  return squared_distance(db.features.data() + std::size_t(frame) * F, query, F);
 }
 
 float search_cost(const MotionDatabase& db, int frame, const float* projected_query) {
-  const float* f = db.search_features.data() + std::size_t(frame) * D;
-  float sum = 0.f;
-  for (int k = 0; k < D; ++k) {
-    const float d = f[k] - projected_query[k];
-    sum += d * d;
-  }
-  return sum;
+  return squared_distance(db.search_features.data() + std::size_t(frame) * D, projected_query, D);
 }
 
 int search_best(const MotionDatabase& db, const float* projected_query, int min_frames_left, int k,

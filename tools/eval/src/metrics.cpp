@@ -135,12 +135,7 @@ double foot_slide_m_s(const std::vector<JointPositions>& body, const FootContact
 
 FootContacts detect_contacts(const std::vector<JointPositions>& body, double tick_hz,
                              const MetricOptions& options) {
-  ContactOptions contact;
-  contact.height_m = options.contact_height_m;
-  contact.ground_window_s = options.ground_window_s;
-  contact.speed_mps = options.contact_speed_mps;
-  contact.min_run_s = options.min_run_s;
-  return mocap::detect_contacts(body, tick_hz, contact);
+  return mocap::detect_contacts(body, tick_hz, options.contact);
 }
 
 std::vector<Step> find_steps(const std::vector<JointPositions>& body, const FootContacts& contacts,

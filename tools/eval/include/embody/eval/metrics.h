@@ -14,14 +14,9 @@
 namespace embody::eval {
 
 struct MetricOptions {
-  // Foot contact: a foot is in contact when its toe or ankle joint is within contact_height_m of
-  // the local ground level of that joint (the lower of the left and right joint within
-  // +-ground_window_s) and moves horizontally slower than contact_speed_mps; runs shorter than
-  // min_run_s are merged into their neighbours.
-  double contact_height_m = 0.05;
-  double ground_window_s = 1.0;
-  double contact_speed_mps = 0.30;
-  double min_run_s = 0.05;
+  // Foot contact, as core/mocap defines it (contacts.h): the motion database labels frames with the
+  // same rule.
+  ContactOptions contact;
   double min_step_length_m = 0.05;  // a swing that moves the foot less is not a step
   double latency_window_before_s = 0.3;
   double latency_window_after_s = 1.0;
