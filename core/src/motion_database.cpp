@@ -1,5 +1,5 @@
-// The motion-matching database: standardisation, the search space (principal components), the
-// bounding boxes and the exact search (docs/motion-matching.md, "Search").
+// The motion-matching database: standardisation, the search space (principal components), its
+// clusters and the search (docs/motion-matching.md, "Search").
 #include "embody/core/motion_database.h"
 
 #include <algorithm>
@@ -10,10 +10,6 @@ namespace {
 
 constexpr int F = kMatchFeatureCount;
 constexpr int D = kMatchSearchDims;
-
-std::size_t box_count(int positions, int box) {
-  return std::size_t((positions + box - 1) / box);
-}
 
 // Search positions: every kMatchSearchStride-th frame (neighbouring frames of a 60 Hz capture are
 // nearly the same pose; a match anywhere in a stride plays on through the rest of it).
@@ -30,36 +26,6 @@ float squared_distance(const float* a, const float* b, int n) {
     sum += d * d;
   }
   return sum;
-}
-
-// Squared distance from a query to the nearest point of a box: a lower bound of the cost of
-// every frame inside it.
-float box_cost(const float* query, const float* lo, const float* hi) {
-  float sum = 0.f;
-  for (int k = 0; k < D; ++k) {
-    const float below = lo[k] - query[k];
-    const float above = query[k] - hi[k];
-    const float d = std::max(std::max(below, above), 0.f);
-    sum += d * d;
-  }
-  return sum;
-}
-
-void fill_boxes(const std::vector<float>& projected, int frames, int box, std::vector<float>& lo,
-                std::vector<float>& hi) {
-  const int positions = position_count(frames);
-  const std::size_t boxes = box_count(positions, box);
-  lo.assign(boxes * D, std::numeric_limits<float>::infinity());
-  hi.assign(boxes * D, -std::numeric_limits<float>::infinity());
-  for (int p = 0; p < positions; ++p) {
-    const std::size_t b = std::size_t(p / box);
-    const std::size_t frame = std::size_t(p) * kMatchSearchStride;
-    for (int k = 0; k < D; ++k) {
-      const float v = projected[frame * D + std::size_t(k)];
-      lo[b * D + std::size_t(k)] = std::min(lo[b * D + std::size_t(k)], v);
-      hi[b * D + std::size_t(k)] = std::max(hi[b * D + std::size_t(k)], v);
-    }
-  }
 }
 
 // (frame, cost) ranks before r: lower cost, ties to the lower frame.
@@ -86,22 +52,57 @@ void keep_best(MatchResult* best, int& count, int k, int frame, float cost) {
   best[at] = MatchResult{frame, cost};
 }
 
-// The costs of the kMatchSmallBox positions of block `block` (blocked layout), each summed over
-// the search dimensions in search_cost's order (so the same bits).
-void block_costs(const MotionDatabase& db, int block, const float* query,
-                 float (&cost)[kMatchSmallBox]) {
-  const float* b = db.search_blocked.data() + std::size_t(block) * D * kMatchSmallBox;
-  for (float& c : cost) {
-    c = 0.f;
-  }
-  for (int k = 0; k < D; ++k) {
+// Adds dimensions [from, to) of a block's squared distances to `cost`, one dimension at a time
+// (one dimension of a block is one run of memory, so this vectorises across slots; each slot's
+// sum still runs in search_cost's order: the same bits).
+void add_block_dims(const float* block, const float* query, int from, int to,
+                    float (&cost)[kMatchBlock]) {
+  for (int k = from; k < to; ++k) {
     const float q = query[k];
-    const float* row = b + k * kMatchSmallBox;
-    for (int j = 0; j < kMatchSmallBox; ++j) {
+    const float* row = block + k * kMatchBlock;
+    for (int j = 0; j < kMatchBlock; ++j) {
       const float d = row[j] - q;
       cost[j] += d * d;
     }
   }
+}
+
+// The principal components come largest variance first, so a partial sum over the first few
+// dimensions is most of the distance: once every slot of a block is past the bound on those, no
+// more dimensions can bring one back (the sums only grow), and the rest of the block is skipped.
+constexpr int kEarlyDims[] = {4, 8};
+
+// The costs of block `block`'s slots into `cost`; false, leaving `cost` partial, as soon as every
+// slot's partial cost exceeds `bound`.
+bool block_costs_below(const MotionDatabase& db, int block, const float* query, float bound,
+                       float (&cost)[kMatchBlock]) {
+  const float* b = db.search_blocked.data() + std::size_t(block) * D * kMatchBlock;
+  for (float& c : cost) {
+    c = 0.f;
+  }
+  int done = 0;
+  for (const int upto : kEarlyDims) {
+    add_block_dims(b, query, done, upto, cost);
+    done = upto;
+    float nearest = cost[0];
+    for (int j = 1; j < kMatchBlock; ++j) {
+      nearest = std::min(nearest, cost[j]);
+    }
+    if (nearest > bound) {
+      return false;
+    }
+  }
+  add_block_dims(b, query, done, D, cost);
+  return true;
+}
+
+// A cluster and its centre's distance from the query, nearest first (ties: lower index).
+struct ClusterOrder {
+  float cost;
+  int cluster;
+};
+bool nearer(const ClusterOrder& a, const ClusterOrder& b) {
+  return a.cost < b.cost || (a.cost == b.cost && a.cluster < b.cluster);
 }
 
 // The eigenvectors of a symmetric F x F matrix (row-major, double), by cyclic Jacobi rotations;
@@ -176,18 +177,31 @@ void symmetric_eigen(std::vector<double> a, std::vector<double>& vectors,
 
 bool valid(const MotionDatabase& db) {
   const auto n = std::size_t(db.frame_count);
-  const int positions = position_count(db.frame_count);
-  const std::size_t small = box_count(positions, kMatchSmallBox) * D;
-  const std::size_t large = box_count(positions, kMatchLargeBox) * D;
-  return db.frame_count > 0 && std::isfinite(db.frame_rate_hz) && db.frame_rate_hz > 0.f &&
-         db.features.size() == n * F && db.projection.size() == std::size_t(D * F) &&
-         db.search_features.size() == n * D &&
-         db.search_blocked.size() ==
-             box_count(positions, kMatchSmallBox) * D * std::size_t(kMatchSmallBox) &&
-         db.feature_offset.size() == std::size_t(F) && db.feature_scale.size() == std::size_t(F) &&
-         db.poses.size() == n && db.frames_left.size() == n && db.small_min.size() == small &&
-         db.small_max.size() == small && db.large_min.size() == large &&
-         db.large_max.size() == large;
+  const int clusters = db.cluster_count();
+  if (db.frame_count <= 0 || !std::isfinite(db.frame_rate_hz) || db.frame_rate_hz <= 0.f ||
+      db.features.size() != n * F || db.projection.size() != std::size_t(D * F) ||
+      db.search_features.size() != n * D || db.feature_offset.size() != std::size_t(F) ||
+      db.feature_scale.size() != std::size_t(F) || db.poses.size() != n ||
+      db.frames_left.size() != n || clusters < 1 || clusters > kMatchClusters ||
+      db.cluster_centres.size() != std::size_t(clusters) * D || db.cluster_blocks.front() != 0) {
+    return false;
+  }
+  const auto blocks = std::size_t(db.cluster_blocks.back());
+  if (db.slot_frames.size() != blocks * kMatchBlock ||
+      db.search_blocked.size() != blocks * D * kMatchBlock) {
+    return false;
+  }
+  for (int c = 0; c < clusters; ++c) {
+    if (db.cluster_blocks[std::size_t(c + 1)] < db.cluster_blocks[std::size_t(c)]) {
+      return false;
+    }
+  }
+  for (const std::int32_t frame : db.slot_frames) {
+    if (frame < -1 || frame >= db.frame_count) {
+      return false;
+    }
+  }
+  return true;
 }
 
 void standardise_query(const MotionDatabase& db, const float* raw, float* out) {
@@ -220,11 +234,11 @@ float search_cost(const MotionDatabase& db, int frame, const float* projected_qu
 }
 
 int search_best(const MotionDatabase& db, const float* projected_query, int min_frames_left, int k,
-                MatchResult* out, std::span<const int> warm_start) {
+                MatchResult* out, std::span<const int> warm_start, int probe) {
   k = std::clamp(k, 1, kMatchMaxCandidates);
   int count = 0;
-  // The warm start's frames first: when they are good (the motion goes on as it was), the bound
-  // is tight from the first box and most boxes are skipped.
+  // The warm start's frames first: when the motion goes on as it was they stay candidates, and
+  // they bound the cost a block must beat from the first block on.
   for (const int playing : warm_start) {
     const int frame = playing - playing % kMatchSearchStride;  // its search position
     if (frame >= 0 && frame < db.frame_count &&
@@ -232,30 +246,28 @@ int search_best(const MotionDatabase& db, const float* projected_query, int min_
       keep_best(out, count, k, frame, search_cost(db, frame, projected_query));
     }
   }
-  // A box is skipped only when it cannot hold a frame that beats the k-th kept, ties included
-  // (a tie with a lower frame would win), hence > rather than >=.
-  const auto bound = [&] {
-    return count < k ? std::numeric_limits<float>::infinity() : out[k - 1].cost;
-  };
-  const int positions = position_count(db.frame_count);
-  for (int large = 0; large * kMatchLargeBox < positions; ++large) {
-    const std::size_t lb = std::size_t(large) * D;
-    if (box_cost(projected_query, &db.large_min[lb], &db.large_max[lb]) > bound()) {
-      continue;
-    }
-    const int small_end = std::min((large + 1) * kMatchLargeBox, positions);
-    for (int first = large * kMatchLargeBox; first < small_end; first += kMatchSmallBox) {
-      const std::size_t sb = std::size_t(first / kMatchSmallBox) * D;
-      if (box_cost(projected_query, &db.small_min[sb], &db.small_max[sb]) > bound()) {
+  // The `probe` clusters whose centres are nearest the query.
+  const int clusters = db.cluster_count();
+  ClusterOrder order[kMatchClusters];
+  for (int c = 0; c < clusters; ++c) {
+    order[c] = {
+        squared_distance(db.cluster_centres.data() + std::size_t(c) * D, projected_query, D), c};
+  }
+  probe = std::clamp(probe, 1, clusters);
+  std::partial_sort(order, order + probe, order + clusters, nearer);
+  for (int i = 0; i < probe; ++i) {
+    const int c = order[i].cluster;
+    for (int block = db.cluster_blocks[std::size_t(c)];
+         block < db.cluster_blocks[std::size_t(c + 1)]; ++block) {
+      const float bound = count < k ? std::numeric_limits<float>::infinity() : out[k - 1].cost;
+      float cost[kMatchBlock];
+      if (!block_costs_below(db, block, projected_query, bound, cost)) {
         continue;
       }
-      float cost[kMatchSmallBox];
-      block_costs(db, first / kMatchSmallBox, projected_query, cost);
-      const int end = std::min(first + kMatchSmallBox, positions);
-      for (int p = first; p < end; ++p) {
-        const int frame = p * kMatchSearchStride;
-        if (db.frames_left[std::size_t(frame)] >= min_frames_left) {
-          keep_best(out, count, k, frame, cost[p - first]);
+      const std::int32_t* frames = db.slot_frames.data() + std::size_t(block) * kMatchBlock;
+      for (int j = 0; j < kMatchBlock; ++j) {
+        if (frames[j] >= 0 && db.frames_left[std::size_t(frames[j])] >= min_frames_left) {
+          keep_best(out, count, k, frames[j], cost[j]);
         }
       }
     }
@@ -282,15 +294,14 @@ MotionDatabase MotionDatabaseStorage::view() const {
   db.features = features;
   db.projection = projection;
   db.search_features = search_features;
+  db.cluster_centres = cluster_centres;
+  db.cluster_blocks = cluster_blocks;
+  db.slot_frames = slot_frames;
   db.search_blocked = search_blocked;
   db.feature_offset = feature_offset;
   db.feature_scale = feature_scale;
   db.poses = poses;
   db.frames_left = frames_left;
-  db.small_min = small_min;
-  db.small_max = small_max;
-  db.large_min = large_min;
-  db.large_max = large_max;
   db.familiar_cost = familiar_cost;
   db.unfamiliar_cost = unfamiliar_cost;
   db.rest_pose = rest_pose;
@@ -299,11 +310,10 @@ MotionDatabase MotionDatabaseStorage::view() const {
 
 std::size_t MotionDatabaseStorage::bytes() const {
   const std::size_t floats = features.size() + projection.size() + search_features.size() +
-                             search_blocked.size() + feature_offset.size() + feature_scale.size() +
-                             small_min.size() + small_max.size() + large_min.size() +
-                             large_max.size();
-  return floats * sizeof(float) + poses.size() * sizeof(MatchPose) +
-         frames_left.size() * sizeof(std::int32_t);
+                             cluster_centres.size() + search_blocked.size() +
+                             feature_offset.size() + feature_scale.size();
+  const std::size_t ints = frames_left.size() + cluster_blocks.size() + slot_frames.size();
+  return floats * sizeof(float) + poses.size() * sizeof(MatchPose) + ints * sizeof(std::int32_t);
 }
 
 void MotionDatabaseBuilder::add_clip(std::span<const float> raw_features,
@@ -409,18 +419,78 @@ void MotionDatabaseBuilder::set_search_space(MotionDatabaseStorage& s) const {
     project_query(partial, s.features.data() + std::size_t(i) * F,
                   s.search_features.data() + std::size_t(i) * D);
   }
-  const int positions = position_count(frames);
-  s.search_blocked.assign(box_count(positions, kMatchSmallBox) * D * kMatchSmallBox, 0.f);
-  for (int p = 0; p < positions; ++p) {
-    const std::size_t block = std::size_t(p / kMatchSmallBox) * D * kMatchSmallBox;
-    const std::size_t frame = std::size_t(p) * kMatchSearchStride;
-    for (int k = 0; k < D; ++k) {
-      s.search_blocked[block + std::size_t(k * kMatchSmallBox + p % kMatchSmallBox)] =
-          s.search_features[frame * D + std::size_t(k)];
+  set_clusters(s);
+}
+
+void MotionDatabaseBuilder::set_clusters(MotionDatabaseStorage& s) const {
+  // Lloyd's k-means over the search positions, started from positions evenly spaced through the
+  // database (deterministic: the same database gives the same clusters on every machine).
+  constexpr int kIterations = 20;
+  const int positions = position_count(int(poses_.size()));
+  const int clusters = std::clamp(positions, 1, kMatchClusters);
+  const auto position = [&](int p) {
+    return s.search_features.data() + std::size_t(p) * kMatchSearchStride * D;
+  };
+  std::vector<double> centres(std::size_t(clusters) * D);
+  for (int c = 0; c < clusters; ++c) {
+    const int p = int((long long)(c)*positions / clusters);
+    std::copy(position(p), position(p) + D, centres.begin() + std::ptrdiff_t(c) * D);
+  }
+  std::vector<int> assigned(std::size_t(positions), 0);
+  std::vector<double> sums;
+  std::vector<int> members;
+  for (int iteration = 0; iteration < kIterations; ++iteration) {
+    for (int p = 0; p < positions; ++p) {
+      double best = std::numeric_limits<double>::infinity();
+      for (int c = 0; c < clusters; ++c) {
+        double d2 = 0.0;
+        for (int k = 0; k < D; ++k) {
+          const double d = double(position(p)[k]) - centres[std::size_t(c * D + k)];
+          d2 += d * d;
+        }
+        if (d2 < best) {
+          best = d2;
+          assigned[std::size_t(p)] = c;
+        }
+      }
+    }
+    sums.assign(centres.size(), 0.0);
+    members.assign(std::size_t(clusters), 0);
+    for (int p = 0; p < positions; ++p) {
+      const int c = assigned[std::size_t(p)];
+      ++members[std::size_t(c)];
+      for (int k = 0; k < D; ++k) {
+        sums[std::size_t(c * D + k)] += position(p)[k];
+      }
+    }
+    for (int c = 0; c < clusters; ++c) {
+      if (members[std::size_t(c)] > 0) {  // an emptied cluster keeps its centre
+        for (int k = 0; k < D; ++k) {
+          centres[std::size_t(c * D + k)] =
+              sums[std::size_t(c * D + k)] / double(members[std::size_t(c)]);
+        }
+      }
     }
   }
-  fill_boxes(s.search_features, frames, kMatchSmallBox, s.small_min, s.small_max);
-  fill_boxes(s.search_features, frames, kMatchLargeBox, s.large_min, s.large_max);
+  s.cluster_centres.assign(centres.begin(), centres.end());
+  s.cluster_blocks.assign(std::size_t(clusters) + 1, 0);
+  for (int c = 0; c < clusters; ++c) {
+    const int blocks = (members[std::size_t(c)] + kMatchBlock - 1) / kMatchBlock;
+    s.cluster_blocks[std::size_t(c + 1)] = s.cluster_blocks[std::size_t(c)] + blocks;
+  }
+  const auto slots = std::size_t(s.cluster_blocks.back()) * kMatchBlock;
+  s.slot_frames.assign(slots, -1);
+  s.search_blocked.assign(slots * D, 0.f);
+  std::vector<int> filled(std::size_t(clusters), 0);
+  for (int p = 0; p < positions; ++p) {  // in frame order inside each cluster
+    const int c = assigned[std::size_t(p)];
+    const int slot = s.cluster_blocks[std::size_t(c)] * kMatchBlock + filled[std::size_t(c)]++;
+    const std::size_t block = std::size_t(slot / kMatchBlock) * D * kMatchBlock;
+    s.slot_frames[std::size_t(slot)] = p * kMatchSearchStride;
+    for (int k = 0; k < D; ++k) {
+      s.search_blocked[block + std::size_t(k * kMatchBlock + slot % kMatchBlock)] = position(p)[k];
+    }
+  }
 }
 
 MatchPose MotionDatabaseBuilder::still_pose() const {

@@ -230,7 +230,7 @@ std::uint64_t run_scripted_match() {
 TEST(MatchGait, TenThousandScriptedTicksMatchTheCommittedHash) {
   const std::uint64_t first = run_scripted_match();
   EXPECT_EQ(first, run_scripted_match());
-  constexpr std::uint64_t kExpected = 0xab44c3125ef4b8e2ull;
+  constexpr std::uint64_t kExpected = 0x96f20206b54ae61aull;
   EXPECT_EQ(first, kExpected) << std::hex << "got 0x" << first;
 }
 

@@ -1,5 +1,6 @@
-// The motion database: standardisation, clip bookkeeping and the exact box search.
+// The motion database: standardisation, clip bookkeeping and the clustered search.
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <embody_test_matchers.h>
@@ -54,39 +55,39 @@ TEST(MotionDatabase, FramesLeftCountToTheEndOfEachClipAndTinyClipsAreSkipped) {
   EXPECT_GT(storage.bytes(), 5 * sizeof(MatchPose));
 }
 
-TEST(MotionDatabase, BoxSearchFindsExactlyWhatAScanOfEverySearchPositionFinds) {
+// A query near a stored frame (the usual case at run time) or anywhere, projected.
+void random_query(const MotionDatabase& db, std::mt19937& rng, bool near, int& near_frame,
+                  float (&projected)[kMatchSearchDims]) {
+  std::normal_distribution<float> normal(0.f, 1.5f);
+  float query[F];
+  near_frame = int(rng() % std::uint32_t(db.frame_count));
+  for (int k = 0; k < F; ++k) {
+    query[k] =
+        near ? db.features[std::size_t(near_frame * F + k)] + 0.1f * normal(rng) : normal(rng);
+  }
+  project_query(db, query, projected);
+}
+
+TEST(MotionDatabase, SearchingEveryClusterFindsExactlyWhatAScanOfEverySearchPositionFinds) {
   const MotionDatabaseStorage storage = test::synthetic_database();
   const MotionDatabase db = storage.view();
   ASSERT_TRUE(valid(db));
+  ASSERT_GT(db.cluster_count(), kMatchProbeClusters);
   std::mt19937 rng(11);
-  std::normal_distribution<float> normal(0.f, 1.5f);
-  int warm_started = 0;
+  int compared = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    float query[F];
-    const int near_frame = int(rng() % std::uint32_t(db.frame_count));
-    if (trial % 2 == 0) {
-      // Near a stored frame (the usual case at run time) ...
-      for (int k = 0; k < F; ++k) {
-        query[k] = db.features[std::size_t(near_frame * F + k)] + 0.1f * normal(rng);
-      }
-    } else {
-      // ... or anywhere.
-      for (float& q : query) {
-        q = normal(rng);
-      }
-    }
+    int near_frame = 0;
     float projected[kMatchSearchDims];
-    project_query(db, query, projected);
+    random_query(db, rng, trial % 2 == 0, near_frame, projected);
     for (const int min_left : {1, 12}) {
       for (const int k : {1, 8}) {
         MatchResult best[kMatchMaxCandidates], scanned[kMatchMaxCandidates];
-        ASSERT_EQ(search_best(db, projected, min_left, k, best), k);
+        ASSERT_EQ(search_best(db, projected, min_left, k, best, {}, db.cluster_count()), k);
         ASSERT_EQ(search_best_brute_force(db, projected, min_left, k, scanned), k);
         // A warm start (frames "playing", some not searchable, one repeated) changes nothing.
         const int warm[] = {near_frame, near_frame + 1, near_frame, db.frame_count - 1};
         MatchResult warmed[kMatchMaxCandidates];
-        ASSERT_EQ(search_best(db, projected, min_left, k, warmed, warm), k);
-        warm_started += 1;
+        ASSERT_EQ(search_best(db, projected, min_left, k, warmed, warm, db.cluster_count()), k);
         for (int c = 0; c < k; ++c) {
           ASSERT_EQ(best[c].frame, scanned[c].frame);
           ASSERT_EQ(best[c].cost, scanned[c].cost);
@@ -98,10 +99,70 @@ TEST(MotionDatabase, BoxSearchFindsExactlyWhatAScanOfEverySearchPositionFinds) {
             EXPECT_LE(best[c - 1].cost, best[c].cost);
           }
         }
+        ++compared;
       }
     }
   }
-  EXPECT_EQ(warm_started, 1200);
+  EXPECT_EQ(compared, 1200);
+}
+
+TEST(MotionDatabase, EverySearchPositionIsInExactlyOneClusterWithItsFeatures) {
+  const MotionDatabaseStorage storage = test::synthetic_database();
+  const MotionDatabase db = storage.view();
+  std::vector<int> seen(std::size_t(db.frame_count), 0);
+  for (int c = 0; c < db.cluster_count(); ++c) {
+    for (int slot = db.cluster_blocks[std::size_t(c)] * kMatchBlock;
+         slot < db.cluster_blocks[std::size_t(c + 1)] * kMatchBlock; ++slot) {
+      const int frame = db.slot_frames[std::size_t(slot)];
+      if (frame < 0) {
+        continue;  // padding
+      }
+      ++seen[std::size_t(frame)];
+      // The blocked copy holds the frame's projected features.
+      const std::size_t block = std::size_t(slot / kMatchBlock) * kMatchSearchDims * kMatchBlock;
+      for (int k = 0; k < kMatchSearchDims; ++k) {
+        ASSERT_EQ(db.search_blocked[block + std::size_t(k * kMatchBlock + slot % kMatchBlock)],
+                  db.search_features[std::size_t(frame * kMatchSearchDims + k)]);
+      }
+    }
+  }
+  for (int frame = 0; frame < db.frame_count; ++frame) {
+    EXPECT_EQ(seen[std::size_t(frame)], frame % kMatchSearchStride == 0 ? 1 : 0) << frame;
+  }
+}
+
+TEST(MotionDatabase, SearchingTheNearestClustersFindsNearlyTheBestAndScoresItExactly) {
+  const MotionDatabaseStorage storage = test::synthetic_database();
+  const MotionDatabase db = storage.view();
+  std::mt19937 rng(5);
+  int exact_best = 0, kept = 0;
+  double worst_ratio = 1.0;
+  constexpr int kTrials = 200;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    int near_frame = 0;
+    float projected[kMatchSearchDims];
+    random_query(db, rng, /*near=*/true, near_frame, projected);
+    MatchResult found[kMatchMaxCandidates], scanned[kMatchMaxCandidates];
+    ASSERT_EQ(search_best(db, projected, 1, 8, found), 8);
+    ASSERT_EQ(search_best_brute_force(db, projected, 1, 8, scanned), 8);
+    exact_best += found[0].frame == scanned[0].frame;
+    for (int c = 0; c < 8; ++c) {
+      // Every candidate is a real search position, scored with its exact cost ...
+      ASSERT_EQ(found[c].cost, search_cost(db, found[c].frame, projected));
+      // ... and one of the true best eight more often than not.
+      for (const MatchResult& s : scanned) {
+        kept += s.frame == found[c].frame;
+      }
+    }
+    worst_ratio = std::max(worst_ratio, double(found[7].cost) / double(scanned[7].cost));
+  }
+  EXPECT_GE(exact_best, kTrials * 9 / 10);
+  EXPECT_GE(kept, kTrials * 8 * 3 / 4);
+  EXPECT_LT(worst_ratio, 2.0);
+  std::printf(
+      "nearest %d of %d clusters: best found %d / %d, top-8 kept %d / %d, "
+      "worst 8th-cost ratio %.2f\n",
+      kMatchProbeClusters, db.cluster_count(), exact_best, kTrials, kept, kTrials * 8, worst_ratio);
 }
 
 TEST(MotionDatabase, TheSearchSpaceIsOrthonormalAndKeepsMostOfTheDistance) {

@@ -5,7 +5,7 @@
 // (BodySolver::set_motion_database takes a pointer; the solver never copies or frees it). The
 // runtime view (MotionDatabase) is a set of spans into storage the caller owns; search() and
 // frame_cost() never allocate. MotionDatabaseBuilder turns per-clip raw frames into that storage
-// (standardisation, weights, bounding boxes): start-up code, it allocates.
+// (standardisation, weights, the search space and its clusters): start-up code, it allocates.
 //
 // Units and spaces: every length is a fraction of the captured subject's standing eye height
 // (the runtime multiplies by the avatar's), so one database fits avatars of any size; times are
@@ -52,13 +52,16 @@ struct MatchPose {
 
 // The search space: the features' first kMatchSearchDims principal components (of the
 // standardised, weighted features over the database), searched at every kMatchSearchStride-th
-// frame. Search positions per bounding box of the two-level search structure (Holden's "AABB"
-// acceleration for motion matching: consecutive frames are close in feature space, so a box of 16
-// is tight).
+// frame (a "search position"). The positions are grouped into kMatchClusters clusters (k-means in
+// the search space, an inverted file as in FAISS's IVF index); a search scores the positions of
+// the kMatchProbeClusters clusters whose centres are nearest the query. Inside a cluster the
+// positions are stored by block of kMatchBlock, dimension-major, so one dimension of a block is
+// one run of memory and the scoring vectorises across positions.
 inline constexpr int kMatchSearchDims = 16;
 inline constexpr int kMatchSearchStride = 2;
-inline constexpr int kMatchSmallBox = 16;
-inline constexpr int kMatchLargeBox = 64;
+inline constexpr int kMatchClusters = 128;
+inline constexpr int kMatchProbeClusters = 6;
+inline constexpr int kMatchBlock = 16;
 
 // The read-only runtime view. Frames of one clip are consecutive; frames_left[i] is how many
 // frames of its clip follow frame i (0 at a clip's last frame).
@@ -71,18 +74,19 @@ struct MotionDatabase {
   std::span<const float> projection;
   // frame_count x kMatchSearchDims: every frame's features projected on them.
   std::span<const float> search_features;
-  // The search positions' (every kMatchSearchStride-th frame) projected features by block of
-  // kMatchSmallBox positions, dimension-major inside a block ([block][dim][position in block],
-  // the last block padded with zeros): one dimension of 16 positions is one run of memory, so the
-  // compiler vectorises across them while each sum keeps search_cost's order (the same bits).
+  // The clusters: cluster_count() x kMatchSearchDims centres; cluster c's positions fill blocks
+  // [cluster_blocks[c], cluster_blocks[c + 1]) (cluster_count() + 1 offsets).
+  std::span<const float> cluster_centres;
+  std::span<const std::int32_t> cluster_blocks;
+  // Per block of kMatchBlock slots: each slot's frame (-1: padding at a cluster's end), and the
+  // slots' projected features dimension-major ([block][dim][slot], padding zero). Each sum keeps
+  // search_cost's order, so a scored slot's cost has the same bits as search_cost's.
+  std::span<const std::int32_t> slot_frames;
   std::span<const float> search_blocked;
   std::span<const float> feature_offset;  // kMatchFeatureCount: the raw mean
   std::span<const float> feature_scale;   // kMatchFeatureCount: weight / standard deviation
   std::span<const MatchPose> poses;       // frame_count
   std::span<const std::int32_t> frames_left;
-  // Bounding boxes of the projected features over blocks of kMatchSmallBox / kMatchLargeBox
-  // search positions (ceil(positions / box) x kMatchSearchDims each; blocks may straddle clips).
-  std::span<const float> small_min, small_max, large_min, large_max;
   // The match's familiarity scale: the tracking cost (tracking_cost) at or below which a match is
   // trusted fully, and at or above which not at all. From the database itself: quantiles of the
   // cost of each sampled frame's nearest frame of another group (another subject), so "familiar"
@@ -92,6 +96,8 @@ struct MotionDatabase {
   // The lower body standing still: the mean of the frames with both feet down and the head slower
   // than kMatchStillSpeed (the fallback pose of an unfamiliar motion).
   MatchPose rest_pose{};
+
+  int cluster_count() const { return int(cluster_blocks.size()) - 1; }
 };
 
 // Head speed below which a frame counts as standing still (eye heights / s, over 0.2 s).
@@ -127,11 +133,13 @@ struct MatchResult {
 // The `k` search positions (at most kMatchMaxCandidates) of lowest search cost among those with
 // at least `min_frames_left` frames of their clip after them (a match must have something to
 // play), best first (ties: lower frame), into `out`; returns how many it found (fewer when fewer
-// are searchable). Exact: the boxes only skip positions that cannot win. `warm_start` frames (the
-// ones playing) are scored first, which only makes it faster. Never allocates.
+// are searchable). Approximate: it scores the positions of the `probe` clusters nearest the
+// query (all clusters: exact) and the `warm_start` frames (the ones playing: a motion that goes on
+// as it was keeps its candidates). Never allocates.
 inline constexpr int kMatchMaxCandidates = 8;
 int search_best(const MotionDatabase& db, const float* projected_query, int min_frames_left, int k,
-                MatchResult* out, std::span<const int> warm_start = {});
+                MatchResult* out, std::span<const int> warm_start = {},
+                int probe = kMatchProbeClusters);
 // The same by scanning every search position: the reference the tests hold search_best to.
 int search_best_brute_force(const MotionDatabase& db, const float* projected_query,
                             int min_frames_left, int k, MatchResult* out);
@@ -150,11 +158,11 @@ struct MatchFeatureWeights {
 // The database's own storage; view() is valid while the storage lives and is not modified.
 struct MotionDatabaseStorage {
   float frame_rate_hz = 60.f;
-  std::vector<float> features, projection, search_features, search_blocked, feature_offset,
-      feature_scale;
+  std::vector<float> features, projection, search_features, cluster_centres, search_blocked,
+      feature_offset, feature_scale;
+  std::vector<std::int32_t> cluster_blocks, slot_frames;
   std::vector<MatchPose> poses;
   std::vector<std::int32_t> frames_left;
-  std::vector<float> small_min, small_max, large_min, large_max;
   float familiar_cost = 0.f;
   float unfamiliar_cost = std::numeric_limits<float>::infinity();
   MatchPose rest_pose{};
@@ -175,7 +183,8 @@ class MotionDatabaseBuilder {
                 int group = -1);
   int frame_count() const { return int(poses_.size()); }
   // Standardises each feature by its mean and standard deviation over every frame (a constant
-  // feature keeps scale = its weight), applies the group weights and builds the boxes.
+  // feature keeps scale = its weight), applies the group weights and builds the search space and
+  // its clusters.
   MotionDatabaseStorage build(const MatchFeatureWeights& weights, float frame_rate_hz) const;
 
  private:
@@ -183,6 +192,7 @@ class MotionDatabaseBuilder {
   std::vector<MatchPose> poses_;
   std::vector<std::int32_t> frames_left_;
   void set_search_space(MotionDatabaseStorage& s) const;
+  void set_clusters(MotionDatabaseStorage& s) const;
   MatchPose still_pose() const;
   void set_familiarity(MotionDatabaseStorage& s) const;
 
