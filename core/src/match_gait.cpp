@@ -275,6 +275,11 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
     out.ankle_ws[s] = ankle;
     out.knee_ws[s] = on_ground_ws(pose.knee_hs[s]) + shift;
     out.toe_ws[s] = on_ground_ws(pose.toe_hs[s]) + shift;
+    if (out.landed[s]) {
+      foot.lock_toe_ws = out.toe_ws[s];
+    } else if (foot.locked) {
+      out.toe_ws[s] = foot.lock_toe_ws;
+    }
     out.planted[s] = foot.locked;
     ankles_ws_[s] = ankle;
   }

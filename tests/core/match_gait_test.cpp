@@ -98,6 +98,35 @@ TEST(MatchGait, WalkingPlaysTheWalkAndPlantedFeetNeverSlide) {
   }
 }
 
+TEST(MatchGait, TheStageHoldsAPlantedFootsAnkleAndToesWhereItLanded) {
+  // The gait stage alone: while a foot is planted its ankle and toe targets do not move at all
+  // (the frame played on may turn its foot; the planted one keeps the direction it landed with).
+  const MotionDatabaseStorage storage = test::synthetic_database();
+  const MotionDatabase db = storage.view();
+  const SolverParams params = SolverParams::match();
+  MatchGait gait;
+  const TrackingInput first = walking_input(0, 1.2f);
+  gait.reset(test::kEyeHeightM, 0.f, first.hmd.position_ws, first.hmd.orientation_ws,
+             first.left_controller.position_ws, first.right_controller.position_ws,
+             {glm::vec3(-0.1f, 0.f, 0.f), glm::vec3(0.1f, 0.f, 0.f)});
+  MatchGaitOutput out, before;
+  int held_ticks = 0;
+  for (int tick = 1; tick < 240; ++tick) {
+    const TrackingInput in = walking_input(tick, 1.2f);
+    gait.step(db, params, 1.f / 60.f, in.hmd.position_ws, in.hmd.orientation_ws,
+              in.left_controller.position_ws, in.right_controller.position_ws, false, out);
+    for (std::size_t s = 0; s < 2; ++s) {
+      if (tick > 1 && out.planted[s] && before.planted[s]) {
+        ASSERT_EQ(out.ankle_ws[s], before.ankle_ws[s]);
+        ASSERT_EQ(out.toe_ws[s], before.toe_ws[s]);
+        ++held_ticks;
+      }
+    }
+    before = out;
+  }
+  EXPECT_GT(held_ticks, 150);
+}
+
 TEST(MatchGait, AJumpToAnotherClipIsBlendedNotPopped) {
   // Stand, then walk, then stand: every switch of clip is inertialized.
   for (const float halflife : {0.f, 0.1f}) {
@@ -230,7 +259,7 @@ std::uint64_t run_scripted_match() {
 TEST(MatchGait, TenThousandScriptedTicksMatchTheCommittedHash) {
   const std::uint64_t first = run_scripted_match();
   EXPECT_EQ(first, run_scripted_match());
-  constexpr std::uint64_t kExpected = 0x96f20206b54ae61aull;
+  constexpr std::uint64_t kExpected = 0x33adb652b8c09817ull;
   EXPECT_EQ(first, kExpected) << std::hex << "got 0x" << first;
 }
 
