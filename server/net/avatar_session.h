@@ -40,17 +40,23 @@ class AvatarSession : public MemberSink,
   /// After close() the TCP connection is dropped this long later, whether or not the peer
   /// completed the closing handshake.
   static constexpr std::chrono::milliseconds kCloseGrace{1500};
+  /// The reason of the 1001 close on shutdown (SIGTERM, SIGINT): the server is going, the room
+  /// is not, so the client reconnects with backoff and rejoins it (behind a room-affine gateway,
+  /// on the server that owns the room now).
+  static constexpr std::string_view kDrainReason = "server draining: reconnect and rejoin";
   /// Undecodable text messages in a row that close the session with 4000 (protocol error).
   static constexpr int kMaxBadMessagesInARow = 20;
 
   /// `stream` is connected and past any TLS handshake; `lane` is the index of the network thread
   /// whose io_context runs its executor. `query_token` is the upgrade URL's ?token= (used when a
-  /// join carries none). The upgrade was checked to offer proto::kSubprotocol, which the answer
-  /// selects.
+  /// join carries none). `url_room` is the upgrade URL's ?room= (empty: none named); a join for
+  /// another room is refused with room_mismatch (4008). The upgrade was checked to offer
+  /// proto::kSubprotocol, which the answer selects.
   /// `pending` is the connection's slot among those not joined yet (null: not counted); it is
   /// released once the join succeeds.
   AvatarSession(Stream&& stream, std::size_t lane, SharedState& state, std::string query_token,
-                std::string peer, std::unique_ptr<PendingSlot> pending = nullptr);
+                std::string url_room, std::string peer,
+                std::unique_ptr<PendingSlot> pending = nullptr);
   ~AvatarSession() override;
   AvatarSession(const AvatarSession&) = delete;
   AvatarSession& operator=(const AvatarSession&) = delete;
@@ -119,7 +125,8 @@ class AvatarSession : public MemberSink,
   Timer watch_timer_;
   Timer close_timer_;
   std::string query_token_;
-  std::string user_;  // the token's user once joined (tokens enabled), else empty
+  std::string url_room_;  // ?room= of the upgrade, empty when none was named
+  std::string user_;      // the token's user once joined (tokens enabled), else empty
   std::string peer_;
   std::unique_ptr<PendingSlot> pending_;
   std::shared_ptr<AvatarSlot> slot_;

@@ -38,8 +38,8 @@ inline RateBudgetLimits control_limits(const Config& c) {
 
 template <class Stream>
 AvatarSession<Stream>::AvatarSession(Stream&& stream, std::size_t lane, SharedState& state,
-                                     std::string query_token, std::string peer,
-                                     std::unique_ptr<PendingSlot> pending)
+                                     std::string query_token, std::string url_room,
+                                     std::string peer, std::unique_ptr<PendingSlot> pending)
     : ws_(std::move(stream)),
       lane_(lane),
       state_(state),
@@ -48,6 +48,7 @@ AvatarSession<Stream>::AvatarSession(Stream&& stream, std::size_t lane, SharedSt
       watch_timer_(ws_.get_executor()),
       close_timer_(ws_.get_executor()),
       query_token_(std::move(query_token)),
+      url_room_(std::move(url_room)),
       peer_(std::move(peer)),
       pending_(std::move(pending)) {}
 
@@ -95,7 +96,7 @@ void AvatarSession<Stream>::send_control(const SharedText& text) {
 template <class Stream>
 void AvatarSession<Stream>::shutdown_close() {
   net::post(ws_.get_executor(),
-            [self = this->shared_from_this()] { self->close(1001, "server shutting down"); });
+            [self = this->shared_from_this()] { self->close(1001, kDrainReason); });
 }
 
 template <class Stream>
@@ -120,7 +121,7 @@ void AvatarSession<Stream>::on_accept(beast::error_code ec) {
   metrics.connections_total.fetch_add(1);
   Log(LogLevel::kInfo, "ws_open").kv("session", session_id_).kv("peer", peer_);
   if (state_.shutting_down()) {
-    close(1001, "server shutting down");
+    close(1001, kDrainReason);
   }
   arm_watch();
   do_read();

@@ -176,6 +176,14 @@ void AvatarSession<Stream>::on_message(proto::JoinMessage& m, double) {
     close(static_cast<std::uint16_t>(proto::CloseCode::kAlreadyJoined), "already joined");
     return;
   }
+  if (!url_room_.empty() && m.room != url_room_) {
+    // The proxy in front routed this connection by the URL's room (protocol.md §1): a join for
+    // another room would put a member on a server that may not own that room.
+    state_.metrics().controls_rejected.add("room_mismatch");
+    send_error(proto::ErrorCode::kRoomMismatch, "join room differs from ?room= of the URL");
+    close(static_cast<std::uint16_t>(proto::CloseCode::kRoomMismatch), "room mismatch");
+    return;
+  }
   std::string user;
   if (state_.tokens().enabled()) {
     const std::string token = m.token.value_or(query_token_);

@@ -3,6 +3,7 @@
 #include <string>
 #include <utility>
 
+#include "embody/proto/token.h"
 #include "embody/proto/wire.h"
 #include "net/avatar_session.h"
 #include "net/clock.h"
@@ -136,9 +137,16 @@ void HttpSession<Stream>::upgrade(Request req) {
     refuse(req, http::status::bad_request, "subprotocol", "subprotocol embody.v1 required\n");
     return;
   }
+  // ?room= names the room before the first message, for a room-affine proxy (protocol.md §1,
+  // "The room in the URL"); the join on this connection must then name the same room.
+  std::string room = query_param(target, proto::kRoomQueryKey);
+  if (has_query_param(target, proto::kRoomQueryKey) && !proto::is_identifier(room)) {
+    refuse(req, http::status::bad_request, "room", "bad ?room=: 1-64 of [A-Za-z0-9_-]\n");
+    return;
+  }
   std::string token = query_param(target, "token");
   if (state_.tokens().enabled() && !token.empty()) {
-    const TokenStatus status = state_.tokens().verify(token, {}, unix_now_s());
+    const TokenStatus status = state_.tokens().verify(token, room, unix_now_s());
     if (status != TokenStatus::kOk) {
       refuse(req, http::status::unauthorized,
              std::string("token_") + std::string(to_string(status)),
@@ -154,11 +162,11 @@ void HttpSession<Stream>::upgrade(Request req) {
   using Ws = AvatarStream<Stream>;
   if constexpr (std::is_same_v<Ws, Socket>) {
     std::make_shared<AvatarSession<Ws>>(stream_.release_socket(), lane_, state_, std::move(token),
-                                        peer_, std::move(pending_))
+                                        std::move(room), peer_, std::move(pending_))
         ->run(std::move(req));
   } else {
-    std::make_shared<AvatarSession<Ws>>(std::move(stream_), lane_, state_, std::move(token), peer_,
-                                        std::move(pending_))
+    std::make_shared<AvatarSession<Ws>>(std::move(stream_), lane_, state_, std::move(token),
+                                        std::move(room), peer_, std::move(pending_))
         ->run(std::move(req));
   }
 }

@@ -1,5 +1,7 @@
 #include "net/request.h"
 
+#include <optional>
+
 namespace embody::server {
 
 std::string_view path_of(std::string_view target) {
@@ -7,22 +9,38 @@ std::string_view path_of(std::string_view target) {
   return q == std::string_view::npos ? target : target.substr(0, q);
 }
 
-std::string query_param(std::string_view target, std::string_view key) {
+namespace {
+
+// The first `key=value` (or bare `key`) pair of the query of `target`; nothing when absent.
+std::optional<std::string_view> find_query_pair(std::string_view target, std::string_view key) {
   const auto q = target.find('?');
   if (q == std::string_view::npos)
-    return {};
+    return std::nullopt;
   std::string_view query = target.substr(q + 1);
   while (!query.empty()) {
     const auto amp = query.find('&');
     const std::string_view pair = query.substr(0, amp);
-    const auto eq = pair.find('=');
-    if (pair.substr(0, eq) == key)
-      return eq == std::string_view::npos ? "" : std::string(pair.substr(eq + 1));
+    if (pair.substr(0, pair.find('=')) == key)
+      return pair;
     if (amp == std::string_view::npos)
       break;
     query.remove_prefix(amp + 1);
   }
-  return {};
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::string query_param(std::string_view target, std::string_view key) {
+  const auto pair = find_query_pair(target, key);
+  if (!pair)
+    return {};
+  const auto eq = pair->find('=');
+  return eq == std::string_view::npos ? "" : std::string(pair->substr(eq + 1));
+}
+
+bool has_query_param(std::string_view target, std::string_view key) {
+  return find_query_pair(target, key).has_value();
 }
 
 bool is_loopback_origin(std::string_view origin) {

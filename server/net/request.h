@@ -14,6 +14,9 @@ std::string_view path_of(std::string_view target);
 /// construction).
 std::string query_param(std::string_view target, std::string_view key);
 
+/// True when the query of `target` has a parameter `key` (with or without a value).
+bool has_query_param(std::string_view target, std::string_view key);
+
 /// True for an Origin whose host is localhost, 127.0.0.1 or [::1], on any scheme and port.
 bool is_loopback_origin(std::string_view origin);
 

@@ -19,6 +19,10 @@ namespace Embody.Client
         public const string EndpointPath = "/v1/avatar";
         // Sec-WebSocket-Protocol value the client offers and the server selects.
         public const string Subprotocol = "embody.v1";
+        // Query parameter of the upgrade URL naming the room (`/v1/avatar?room=lobby`), so a
+        // room-affine proxy can route before the first message; the join must then name the same
+        // room.
+        public const string RoomQueryKey = "room";
 
         // ---- The humanoid (docs/conventions.md) -------------------------------------------------
         public const int JointCount = 22;
@@ -219,6 +223,7 @@ namespace Embody.Client
             "bad_token",
             "bad_version",
             "internal",
+            "room_mismatch",
         };
         // Each close code's stable name.
         public static readonly IReadOnlyDictionary<int, string> CloseCodeNames =
@@ -239,6 +244,7 @@ namespace Embody.Client
                 {4005, "not_joined"},
                 {4006, "already_joined"},
                 {4007, "invalid_input"},
+                {4008, "room_mismatch"},
                 {4100, "rate_limited"},
                 {4101, "slow_consumer"},
                 {4102, "room_full"},
@@ -350,6 +356,9 @@ namespace Embody.Client
         BadVersion = 7,
         // The server failed.
         Internal = 8,
+        // The join names another room than the upgrade URL's `?room=` (sent only to clients that
+        // named one).
+        RoomMismatch = 9,
     }
 
     // WebSocket close codes. 1000–1011 are RFC 6455's; 4000–4999 are ours, in bands: 4000–4099
@@ -389,6 +398,8 @@ namespace Embody.Client
         AlreadyJoined = 4006,
         // Invalid poses persisted (see protocol.md).
         InvalidInput = 4007,
+        // The join named another room than the upgrade URL's `?room=`.
+        RoomMismatch = 4008,
         // 4100–4199: overload; retry later with backoff.
         // Sustained pose or control-message rate far above its limit.
         RateLimited = 4100,

@@ -17,6 +17,9 @@ PROTOCOL_VERSION = 1
 ENDPOINT_PATH = "/v1/avatar"
 # Sec-WebSocket-Protocol value the client offers and the server selects.
 SUBPROTOCOL = "embody.v1"
+# Query parameter of the upgrade URL naming the room (`/v1/avatar?room=lobby`), so a room-affine
+# proxy can route before the first message; the join must then name the same room.
+ROOM_QUERY_KEY = "room"
 
 # ---- The humanoid (docs/conventions.md) ----------------------------------------------------------
 
@@ -180,6 +183,7 @@ ERROR_CODES = (
     "bad_token",
     "bad_version",
     "internal",
+    "room_mismatch",
 )
 # Why an encoder refused (C++; the TypeScript and Python encoders throw instead).
 ENCODE_ERRORS = (
@@ -252,6 +256,8 @@ class CloseCode(enum.IntEnum):
     ALREADY_JOINED = 4006
     # Invalid poses persisted (see protocol.md).
     INVALID_INPUT = 4007
+    # The join named another room than the upgrade URL's `?room=`.
+    ROOM_MISMATCH = 4008
     # 4100–4199: overload; retry later with backoff.
     # Sustained pose or control-message rate far above its limit.
     RATE_LIMITED = 4100

@@ -821,3 +821,39 @@ def test_idle_unjoined_sockets_are_capped_and_a_healthy_client_keeps_its_frames(
     while time.time() < deadline and s.metrics(metrics_port)["embody_pending_connections"] != 0:
         time.sleep(0.05)
     assert s.metrics(metrics_port)["embody_pending_connections"] == 0
+
+
+# protocol.md §1, "The room in the URL": ?room= is checked at the upgrade (an identifier; with
+# tokens, the token's room) and binds the connection: a join for another room gets room_mismatch
+# and 4008, a join for the URL's room is welcomed.
+def test_room_in_the_url_is_checked_at_the_upgrade_and_binds_the_join(start_server, server_binary):
+    secret = "test-secret-0123456789"
+    s = start_server("--token-secret", secret)
+    token = subprocess.run([server_binary, "--token-secret", secret, "--make-token", "vip,alice,600"],
+                           capture_output=True, text=True, check=True).stdout.strip()
+
+    async def body():
+        for bad in ("/v1/avatar?room=", "/v1/avatar?room=no%20spaces", "/v1/avatar?room=a.b"):
+            with pytest.raises(websockets.exceptions.InvalidStatus) as e:
+                await open_ws(s, path=bad)
+            assert e.value.response.status_code == 400, bad
+        with pytest.raises(websockets.exceptions.InvalidStatus) as e:
+            await open_ws(s, path=f"/v1/avatar?room=attic&token={token}")
+        assert e.value.response.status_code == 401, "a token signed for another room"
+
+        ws = await open_ws(s, path=f"/v1/avatar?room=vip&token={token}")
+        await ws.send(wire.join("attic", "alice"))
+        error = await recv_text(ws, "error")
+        assert error["code"] == "room_mismatch", error
+        assert await closed_code(ws) == 4008
+
+        ws = await open_ws(s, path=f"/v1/avatar?room=vip&token={token}")
+        await ws.send(wire.join("vip", "alice"))
+        welcome = await recv_text(ws, "welcome")
+        assert welcome["room"] == "vip"
+        await ws.close()
+
+    run(body())
+    metrics = s.metrics()
+    assert metrics['embody_handshakes_refused_total{reason="room"}'] == 3
+    assert metrics['embody_closes_total{code="4008"}'] == 1

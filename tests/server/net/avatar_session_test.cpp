@@ -136,7 +136,8 @@ class AvatarSessionTest : public ::testing::Test {
 
   /// Upgrades a session over the in-memory pair and returns it once the client's handshake is
   /// done. The session keeps only a weak reference in the test: it lives by its own handlers.
-  std::weak_ptr<Session> open_session() {
+  /// `url_room` is the upgrade URL's ?room= (empty: none named).
+  std::weak_ptr<Session> open_session(std::string url_room = {}) {
     TestStream server_side(ioc_);
     client_.next_layer().connect(server_side);
     bool handshake_done = false;
@@ -154,7 +155,7 @@ class AvatarSessionTest : public ::testing::Test {
     beast::flat_buffer buffer;
     http::read(server_side, buffer, req);
     auto session = std::make_shared<Session>(WindowedStream(std::move(server_side), window_), 0,
-                                             state_, "", "test-peer");
+                                             state_, "", std::move(url_room), "test-peer");
     session->run(std::move(req));
     run_until([&] { return handshake_done; });
     EXPECT_FALSE(handshake_ec) << handshake_ec.message();
@@ -379,6 +380,48 @@ TEST_F(AvatarSessionTest, SecondJoinGetsAlreadyJoinedAndClosesWith4006) {
   EXPECT_NE(errors[0].find(R"("code":"already_joined")"), std::string::npos) << errors[0];
   EXPECT_EQ(metrics_.closes.get("4006"), 1u);
   EXPECT_EQ(metrics_.controls_rejected.get("already_joined"), 1u);
+  EXPECT_TRUE(run_until([&] { return ended(weak); }));
+}
+
+// protocol.md §1, "The room in the URL": a proxy routed the connection by ?room=, so a join for
+// another room is refused with room_mismatch and closed with 4008; the avatar never joins.
+TEST_F(AvatarSessionTest, JoinForAnotherRoomThanTheUrlsGetsRoomMismatchAndClosesWith4008) {
+  const auto weak = open_session("attic");
+  start_reading();
+  send_text(kJoin);  // room "lobby"
+  ASSERT_TRUE(run_until([&] { return client_error_ == websocket::error::closed; }));
+  EXPECT_EQ(client_.reason().code, 4008);
+  const auto errors = received_of_type("error");
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find(R"("code":"room_mismatch")"), std::string::npos) << errors[0];
+  EXPECT_EQ(metrics_.controls_rejected.get("room_mismatch"), 1u);
+  EXPECT_EQ(metrics_.closes.get("4008"), 1u);
+  EXPECT_TRUE(run_until([&] { return ended(weak); }));
+}
+
+TEST_F(AvatarSessionTest, JoinForTheUrlsRoomIsAccepted) {
+  const auto weak = open_session("lobby");
+  start_reading();
+  send_text(kJoin);
+  run_for(std::chrono::milliseconds(50));
+  EXPECT_TRUE(received_of_type("error").empty());
+  EXPECT_EQ(metrics_.controls_rejected.get("room_mismatch"), 0u);
+  EXPECT_EQ(metrics_.closes.get("4008"), 0u);
+  EXPECT_FALSE(weak.expired()) << "the session stays open";
+}
+
+// Shutdown (SIGTERM) closes with 1001 and a reason that tells the client to come back.
+TEST_F(AvatarSessionTest, ShutdownClosesWith1001AndAReasonToReconnect) {
+  const auto weak = open_session();
+  start_reading();
+  send_text(kJoin);
+  run_for(std::chrono::milliseconds(20));
+  weak.lock()->shutdown_close();
+  ASSERT_TRUE(run_until([&] { return client_error_ == websocket::error::closed; }));
+  EXPECT_EQ(client_.reason().code, 1001);
+  const std::string reason(client_.reason().reason.data(), client_.reason().reason.size());
+  EXPECT_EQ(reason, Session::kDrainReason);
+  EXPECT_NE(reason.find("reconnect"), std::string::npos);
   EXPECT_TRUE(run_until([&] { return ended(weak); }));
 }
 

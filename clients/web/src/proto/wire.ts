@@ -11,6 +11,9 @@ export const PROTOCOL_VERSION = 1;
 export const ENDPOINT_PATH = '/v1/avatar';
 // Sec-WebSocket-Protocol value the client offers and the server selects.
 export const SUBPROTOCOL = 'embody.v1';
+// Query parameter of the upgrade URL naming the room (`/v1/avatar?room=lobby`), so a room-affine
+// proxy can route before the first message; the join must then name the same room.
+export const ROOM_QUERY_KEY = 'room';
 
 // ---- The humanoid (docs/conventions.md) ---------------------------------------------------------
 
@@ -202,6 +205,7 @@ export const ERROR_CODES = [
   'bad_token',
   'bad_version',
   'internal',
+  'room_mismatch',
 ] as const;
 export type ErrorCode = (typeof ERROR_CODES)[number];
 // WebSocket close codes. 1000–1011 are RFC 6455's; 4000–4999 are ours, in bands: 4000–4099 client
@@ -239,6 +243,8 @@ export const CloseCode = {
   AlreadyJoined: 4006,
   // Invalid poses persisted (see protocol.md).
   InvalidInput: 4007,
+  // The join named another room than the upgrade URL's `?room=`.
+  RoomMismatch: 4008,
   // 4100–4199: overload; retry later with backoff.
   // Sustained pose or control-message rate far above its limit.
   RateLimited: 4100,

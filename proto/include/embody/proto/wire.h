@@ -20,6 +20,9 @@ inline constexpr std::uint8_t kProtocolVersion = 1;
 inline constexpr std::string_view kEndpointPath = "/v1/avatar";
 // Sec-WebSocket-Protocol value the client offers and the server selects.
 inline constexpr std::string_view kSubprotocol = "embody.v1";
+// Query parameter of the upgrade URL naming the room (`/v1/avatar?room=lobby`), so a room-affine
+// proxy can route before the first message; the join must then name the same room.
+inline constexpr std::string_view kRoomQueryKey = "room";
 
 // ---- The humanoid (docs/conventions.md) ---------------------------------------------------------
 
@@ -318,8 +321,11 @@ enum class ErrorCode : std::uint8_t {
   kBadVersion = 7,
   // The server failed.
   kInternal = 8,
+  // The join names another room than the upgrade URL's `?room=` (sent only to clients that named
+  // one).
+  kRoomMismatch = 9,
 };
-inline constexpr std::size_t kErrorCodeCount = 9;
+inline constexpr std::size_t kErrorCodeCount = 10;
 // The stable name of each ErrorCode (its JSON `code`), indexed by its value (to_string).
 inline constexpr std::array<std::string_view, kErrorCodeCount> kErrorCodeNames = {
     "bad_message",     // 0
@@ -331,6 +337,7 @@ inline constexpr std::array<std::string_view, kErrorCodeCount> kErrorCodeNames =
     "bad_token",       // 6
     "bad_version",     // 7
     "internal",        // 8
+    "room_mismatch",   // 9
 };
 std::string_view to_string(ErrorCode code) noexcept;
 bool error_code_from_string(std::string_view text, ErrorCode& out) noexcept;
@@ -372,6 +379,8 @@ enum class CloseCode : std::uint16_t {
   kAlreadyJoined = 4006,
   // Invalid poses persisted (see protocol.md).
   kInvalidInput = 4007,
+  // The join named another room than the upgrade URL's `?room=`.
+  kRoomMismatch = 4008,
 
   // 4100–4199: overload; retry later with backoff.
 
@@ -398,7 +407,7 @@ enum class CloseCode : std::uint16_t {
   // No pose for the idle timeout.
   kIdleTimeout = 4902,
 };
-inline constexpr std::size_t kCloseCodeCount = 23;
+inline constexpr std::size_t kCloseCodeCount = 24;
 // Each close code with its stable name (to_string).
 inline constexpr std::array<std::pair<CloseCode, std::string_view>, kCloseCodeCount>
     kCloseCodeNames = {{
@@ -417,6 +426,7 @@ inline constexpr std::array<std::pair<CloseCode, std::string_view>, kCloseCodeCo
         {CloseCode::kNotJoined, "not_joined"},
         {CloseCode::kAlreadyJoined, "already_joined"},
         {CloseCode::kInvalidInput, "invalid_input"},
+        {CloseCode::kRoomMismatch, "room_mismatch"},
         {CloseCode::kRateLimited, "rate_limited"},
         {CloseCode::kSlowConsumer, "slow_consumer"},
         {CloseCode::kRoomFull, "room_full"},
