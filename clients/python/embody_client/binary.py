@@ -11,6 +11,7 @@ pose looks like its JSON form; a frame is ``{"type": "frame", "tick", "t", "avat
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -314,6 +315,39 @@ def decode_frame(data: bytes) -> dict[str, Any]:
     if s.remaining != 0:
         raise DecodeError("trailing_bytes")
     return {"type": "frame", "tick": h.tick, "t": h.t, "avatars": avatars}
+
+
+_PEEK_HEADER = struct.Struct("<BBHI")  # version, type, avatar count, tick (then f64 time)
+_PEEK_AVATAR = struct.Struct("<HIBhhh")  # id, last seq, flags, root mm x y z (then rotations)
+
+
+def peek_frame_bodies(data: bytes) -> tuple[int, list[tuple[int, tuple[float, float, float]]]]:
+    """A frame's tick and each body's avatar id and root position (m), without decoding the
+    rotations: for tools that watch many sockets in one Python process (a full ``decode_frame``
+    of a 64-avatar frame costs milliseconds). Checks the framing (version, type, sizes) only;
+    ``decode_frame`` validates everything."""
+    if len(data) < FRAME_HEADER_BYTES:
+        raise DecodeError("truncated")
+    version, kind, count, tick = _PEEK_HEADER.unpack_from(data)
+    if version != PROTOCOL_VERSION:
+        raise DecodeError("bad_version")
+    if kind != BINARY_FRAME:
+        raise DecodeError("unexpected_type")
+    at = FRAME_HEADER_BYTES
+    bodies = []
+    for _ in range(count):
+        if len(data) < at + AVATAR_BASE_BYTES:
+            raise DecodeError("truncated")
+        avatar_id, _, flags, x, y, z = _PEEK_AVATAR.unpack_from(data, at)
+        bodies.append((avatar_id, (x / 1000.0, y / 1000.0, z / 1000.0)))
+        at += AVATAR_BASE_BYTES
+        at += 2 if flags & FRAME_FLAG_STEP_PROGRESS else 0
+        at += 12 if flags & FRAME_FLAG_DEBUG else 0
+    if at > len(data):
+        raise DecodeError("truncated")
+    if at != len(data):
+        raise DecodeError("trailing_bytes")
+    return tick, bodies
 
 
 def encode_frame(frame: dict[str, Any]) -> bytes:

@@ -7,11 +7,18 @@
 
 Binary frames and JSON messages are decoded with this package's codec; anything that fails to
 decode raises ``DecodeError``.
+
+After a close the client may come back: ``should_reconnect(c.close_code)`` says whether trying
+again can help (protocol.md §8: 1001 going away, 41xx, 42xx, transport failures), and
+``await c.reconnect()`` opens a new connection to the same room with exponential backoff and jitter
+(``Backoff``), so clients cut off together do not return in lock step.
 """
 
 from __future__ import annotations
 
 import asyncio
+import random
+import time
 from typing import Any
 from urllib.parse import quote
 
@@ -19,15 +26,63 @@ import websockets
 
 from .binary import decode_frame, encode_pose_binary
 from .text import decode_server_text, encode_text, make_join
-from .wire import ENDPOINT_PATH, MAX_SERVER_MESSAGE_BYTES, SUBPROTOCOL
+from .wire import ENDPOINT_PATH, MAX_SERVER_MESSAGE_BYTES, ROOM_QUERY_KEY, SUBPROTOCOL, CloseCode
 
 Pose = tuple[tuple[float, float, float], tuple[float, float, float, float]]
 
 
-def endpoint_url(base: str, token: str | None = None) -> str:
-    """``ws://host:port`` -> ``ws://host:port/v1/avatar[?token=...]``."""
+def endpoint_url(base: str, token: str | None = None, room: str | None = None) -> str:
+    """``ws://host:port`` -> ``ws://host:port/v1/avatar[?room=...][&token=...]``.
+
+    The room in the URL lets a room-affine gateway (nginx ``hash $arg_room``) route the upgrade
+    before the first message (protocol.md §1); the join must then name the same room.
+    """
     url = base.rstrip("/") + ENDPOINT_PATH
-    return f"{url}?token={quote(token, safe='')}" if token else url
+    query = []
+    if room is not None:
+        query.append(f"{ROOM_QUERY_KEY}={quote(room, safe='')}")
+    if token:
+        query.append(f"token={quote(token, safe='')}")
+    return url + ("?" + "&".join(query) if query else "")
+
+
+def should_reconnect(close_code: int | None) -> bool:
+    """True when connecting again unchanged may succeed (protocol.md §8).
+
+    ``None`` (no close frame: the connection failed or dropped), 1001 going away, 41xx overload,
+    42xx server errors and 4902 idle timeout may; 1000, 4900 left, 4901 replaced, 1008, 1009 and
+    the 40xx client errors will not.
+    """
+    if close_code is None:
+        return True
+    if 4000 <= close_code < 4100:
+        return False
+    return close_code not in (CloseCode.NORMAL, CloseCode.POLICY_VIOLATION,
+                              CloseCode.MESSAGE_TOO_BIG, CloseCode.LEFT, CloseCode.REPLACED)
+
+
+class Backoff:
+    """Exponential reconnect delay with jitter, as the C++ client's (clients/cpp backoff.h).
+
+    ``next()`` is ``min(max_s, initial_s * factor**n)`` scaled by a uniform factor in
+    ``[1 - jitter, 1]``, n counting the calls since ``reset()``. Seconds.
+    """
+
+    def __init__(self, initial_s: float = 0.25, max_s: float = 10.0, factor: float = 2.0,
+                 jitter: float = 0.2, rng: random.Random | None = None):
+        if initial_s <= 0 or max_s < initial_s or factor < 1 or not 0 <= jitter < 1:
+            raise ValueError("Backoff: need 0 < initial_s <= max_s, factor >= 1, 0 <= jitter < 1")
+        self.initial_s, self.max_s, self.factor, self.jitter = initial_s, max_s, factor, jitter
+        self.rng = rng or random.Random()
+        self.attempt = 0
+
+    def next(self) -> float:
+        delay = min(self.max_s, self.initial_s * self.factor ** self.attempt)
+        self.attempt += 1
+        return delay * (1.0 - self.jitter * self.rng.random())
+
+    def reset(self) -> None:
+        self.attempt = 0
 
 
 class EmbodyClient:
@@ -35,11 +90,16 @@ class EmbodyClient:
 
     def __init__(self, base_url: str, room: str, name: str, *, sex: str = "female",
                  mass_kg: float = 70.0, height_m: float | None = None, token: str | None = None,
-                 origin: str | None = None, open_timeout: float = 5.0):
-        self.url = endpoint_url(base_url, token)
+                 origin: str | None = None, open_timeout: float = 5.0,
+                 decode_frames: bool = True):
+        self.url = endpoint_url(base_url, token, room)
+        self.room = room
         self.join_message = make_join(room, name, sex, mass_kg, height_m, token)
         self.origin = origin
         self.open_timeout = open_timeout
+        # False: next_frame() returns the frame's bytes (peek_frame_bodies reads them cheaply),
+        # for one process watching many sockets.
+        self.decode_frames = decode_frames
         self.ws: Any = None
         self.welcome: dict | None = None
         self.messages: list[dict] = []   # control messages other than welcome, in order
@@ -56,17 +116,56 @@ class EmbodyClient:
         self.ws = await websockets.connect(self.url, **kwargs)
         await self.ws.send(encode_text(self.join_message))
         self._reader = asyncio.create_task(self._read())
-        first = await asyncio.wait_for(self._control.get(), self.open_timeout)
+        # The welcome, unless the server closes first (then there is no point waiting for it).
+        first_message = asyncio.ensure_future(self._control.get())
+        done, _ = await asyncio.wait({first_message, self._reader}, timeout=self.open_timeout,
+                                     return_when=asyncio.FIRST_COMPLETED)
+        if first_message not in done:
+            first_message.cancel()
+            if self._reader in done:
+                raise ConnectionError(f"closed before the welcome: {self.close_code}")
+            raise asyncio.TimeoutError("no welcome within open_timeout")
+        first = first_message.result()
         if first.get("type") != "welcome":
             raise RuntimeError(f"expected welcome, got {first}")
         self.welcome = first
         return first
 
+    async def wait_closed(self) -> int | None:
+        """Waits until the connection ends; returns its close code (None: no close frame)."""
+        if self._reader is not None:
+            await self._reader
+        return self.close_code
+
+    async def reconnect(self, backoff: Backoff | None = None, give_up_after_s: float = 30.0) -> dict:
+        """Drops the current connection (no leave) and connects again to the same URL and room,
+        waiting ``backoff.next()`` before each attempt, until a welcome (returned) or
+        ``give_up_after_s`` (then the last error is raised). Frames and messages not yet read
+        are discarded: they belong to the connection that ended.
+        """
+        backoff = backoff or Backoff()
+        deadline = time.monotonic() + give_up_after_s
+        await self.close(leave=False)
+        while True:
+            await asyncio.sleep(backoff.next())
+            self._frames, self._control = asyncio.Queue(), asyncio.Queue()
+            self.welcome = None
+            try:
+                welcome = await self.connect()
+                backoff.reset()
+                return welcome
+            except (OSError, asyncio.TimeoutError, websockets.WebSocketException,
+                    ConnectionError) as e:
+                await self.close(leave=False)
+                if time.monotonic() >= deadline:
+                    raise ConnectionError(f"reconnect gave up after {give_up_after_s} s: {e}") from e
+
     async def _read(self) -> None:
         try:
             async for message in self.ws:
                 if isinstance(message, bytes):
-                    await self._frames.put(decode_frame(message))
+                    await self._frames.put(decode_frame(message) if self.decode_frames
+                                           else message)
                 else:
                     decoded = decode_server_text(message)
                     if decoded["type"] != "welcome":

@@ -78,3 +78,27 @@ def test_binary_pose_and_its_json_form_decode_to_the_same_value():
     a = decode_pose_binary((VECTORS / "pose_binary_all_devices.bin").read_bytes())
     b = decode_client_text((VECTORS / "pose_json_all_devices.txt").read_bytes())
     assert near(a, b) is None
+
+
+@pytest.mark.parametrize("v", [v for v in INDEX["vectors"]
+                               if v["decoder"] == "frame" and "error" not in v],
+                         ids=lambda v: v["name"])
+def test_peek_frame_bodies_agrees_with_decode_frame_on_every_valid_frame(v):
+    from embody_client import peek_frame_bodies
+    data = (VECTORS / v["file"]).read_bytes()
+    frame = decode_frame(data)
+    tick, bodies = peek_frame_bodies(data)
+    assert tick == frame["tick"]
+    assert [i for i, _ in bodies] == [a["id"] for a in frame["avatars"]]
+    for (_, root), a in zip(bodies, frame["avatars"]):
+        assert near(list(root), a["root"]) is None
+
+
+def test_peek_frame_bodies_refuses_a_truncated_or_padded_frame():
+    from embody_client import peek_frame_bodies
+    data = (VECTORS / "frame_two_avatars.bin").read_bytes()
+    for bad, code in ((data[:-1], "truncated"), (data + b"\0", "trailing_bytes"),
+                      (data[:10], "truncated")):
+        with pytest.raises(DecodeError) as e:
+            peek_frame_bodies(bad)
+        assert e.value.code == code
