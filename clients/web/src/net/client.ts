@@ -45,6 +45,16 @@ export function defaultServerUrl(loc: Location): string {
   return `${proto}//${loc.host}${wire.ENDPOINT_PATH}`;
 }
 
+/**
+ * The upgrade URL for `join`: the endpoint with `?room=` (so a room-affine gateway routes the
+ * socket before the first message; docs/protocol.md §1) and, when there is one, `&token=`.
+ */
+export function avatarUrl(url: string, join: JoinParams): string {
+  const sep = url.includes('?') ? '&' : '?';
+  const room = `${wire.ROOM_QUERY_KEY}=${encodeURIComponent(join.room)}`;
+  return `${url}${sep}${room}${join.token ? `&token=${encodeURIComponent(join.token)}` : ''}`;
+}
+
 export class EmbodyClient {
   state: ConnectionState = 'idle';
   detail = '';
@@ -101,7 +111,7 @@ export class EmbodyClient {
     this.setState('connecting', url);
     let ws: WebSocket;
     try {
-      ws = new WebSocket(join.token ? `${url}?token=${encodeURIComponent(join.token)}` : url, wire.SUBPROTOCOL);
+      ws = new WebSocket(avatarUrl(url, join), wire.SUBPROTOCOL);
     } catch (e) {
       this.setState('error', String(e));
       return;

@@ -5,6 +5,7 @@ import type { AvatarMeta, BodyFrame, BodyState, Profile, TrackedPose, Vec3 } fro
 
 export const ENDPOINT_PATH = proto.ENDPOINT_PATH;
 export const SUBPROTOCOL = proto.SUBPROTOCOL;
+export const ROOM_QUERY_KEY = proto.ROOM_QUERY_KEY;
 export const closeIsRetryable = proto.closeIsRetryable;
 
 export type ServerEvent =

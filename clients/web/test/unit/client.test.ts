@@ -75,7 +75,7 @@ describe('EmbodyClient', () => {
     c.connect('ws://127.0.0.1:1/v1/avatar', { ...join, token: 'a.b.1.sig' });
     const ws = FakeSocket.all[0];
     expect(ws.protocol).toBe('embody.v1');
-    expect(ws.url).toBe('ws://127.0.0.1:1/v1/avatar?token=a.b.1.sig');
+    expect(ws.url).toBe('ws://127.0.0.1:1/v1/avatar?room=demo&token=a.b.1.sig');
     expect(c.state).toBe('connecting');
     ws.open();
     expect(c.state).toBe('joining');
@@ -153,7 +153,8 @@ describe('EmbodyClient', () => {
     vi.advanceTimersByTime(1);
     expect(FakeSocket.all).toHaveLength(3);
     FakeSocket.all[2].open();
-    expect(FakeSocket.all[2].texts()[0].type).toBe('join');
+    expect(FakeSocket.all[2].texts()[0]).toMatchObject({ type: 'join', room: 'demo' });
+    expect(FakeSocket.all[2].url).toBe('ws://x/v1/avatar?room=demo'); // the gateway routes it to the room's server
     FakeSocket.all[2].drop(4001); // bad token: retrying cannot help
     expect(c.state).toBe('error');
     vi.advanceTimersByTime(60000);
