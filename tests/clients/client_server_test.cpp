@@ -220,6 +220,9 @@ TEST(ClientServer, ReconnectsWithBackoffAfterTheServerRestarts) {
   const std::optional<Disconnected> lost = wait_disconnected(client, 5s);
   ASSERT_TRUE(lost.has_value());
   EXPECT_TRUE(lost->will_retry);
+  // SIGTERM drains: 1001 with a reason that says to come back (protocol.md §8).
+  EXPECT_EQ(lost->close.code, 1001);
+  EXPECT_NE(lost->close.reason.find("reconnect"), std::string::npos) << lost->close.reason;
   std::this_thread::sleep_for(300ms);  // a few refused attempts while the server is down
   EXPECT_NE(client.state(), ClientState::kJoined);
 

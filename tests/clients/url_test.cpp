@@ -58,3 +58,18 @@ TEST(Url, LoopbackHostsAreOnlyLoopback) {
 
 }  // namespace
 }  // namespace embody::client
+
+// The connection names the join's room in the upgrade (docs/protocol.md §1) without disturbing a
+// query the caller wrote, and never twice.
+TEST(Url, WithQueryParamAppendsTheRoomUnlessTheQueryHasOne) {
+  using embody::client::with_query_param;
+  EXPECT_EQ(with_query_param("/v1/avatar", "room", "lobby"), "/v1/avatar?room=lobby");
+  EXPECT_EQ(with_query_param("/v1/avatar?token=a.b", "room", "lobby"),
+            "/v1/avatar?token=a.b&room=lobby");
+  EXPECT_EQ(with_query_param("/v1/avatar?", "room", "lobby"), "/v1/avatar?room=lobby");
+  EXPECT_EQ(with_query_param("/v1/avatar?room=attic", "room", "lobby"), "/v1/avatar?room=attic");
+  EXPECT_EQ(with_query_param("/v1/avatar?x=1&room=attic", "room", "lobby"),
+            "/v1/avatar?x=1&room=attic");
+  EXPECT_EQ(with_query_param("/v1/avatar?roomy=1", "room", "lobby"),
+            "/v1/avatar?roomy=1&room=lobby");
+}

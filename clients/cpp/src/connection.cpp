@@ -291,7 +291,12 @@ class Session final : public Connection, public std::enable_shared_from_this<Ses
     if (options_.fast_masking)
       ws_.secure_prng(false);
     auto self = this->shared_from_this();
-    ws_.async_handshake(response_, options_.url.host_header(), options_.url.target,
+    // The join's room rides in the upgrade too, so a room-affine gateway routes it (protocol.md
+    // §1); the server refuses a join for another room on this connection (4008).
+    target_ = options_.join.room.empty()
+                  ? options_.url.target
+                  : with_query_param(options_.url.target, proto::kRoomQueryKey, options_.join.room);
+    ws_.async_handshake(response_, options_.url.host_header(), target_,
                         [self](beast::error_code e) { self->on_ws_handshake(e); });
   }
 
@@ -450,6 +455,7 @@ class Session final : public Connection, public std::enable_shared_from_this<Ses
   tcp::resolver resolver_;
   WebSocket ws_;
   websocket::response_type response_;
+  std::string target_;  // the upgrade target: the URL's, with ?room= of the join
   beast::flat_buffer buffer_;
   std::deque<Outgoing> queue_;
   static constexpr std::size_t kSpareBuffers = 4;

@@ -80,6 +80,30 @@ std::optional<Url> parse_url(std::string_view text, std::string* error) {
   return url;
 }
 
+std::string with_query_param(std::string_view target, std::string_view key,
+                             std::string_view value) {
+  const std::size_t q = target.find('?');
+  if (q != std::string_view::npos) {
+    std::string_view query = target.substr(q + 1);
+    while (!query.empty()) {
+      const std::size_t amp = query.find('&');
+      const std::string_view pair = query.substr(0, amp);
+      if (pair.substr(0, pair.find('=')) == key)
+        return std::string(target);
+      if (amp == std::string_view::npos)
+        break;
+      query.remove_prefix(amp + 1);
+    }
+  }
+  std::string out(target);
+  if (q == std::string_view::npos)
+    out += '?';
+  else if (out.back() != '?' && out.back() != '&')
+    out += '&';
+  out.append(key).append("=").append(value);
+  return out;
+}
+
 bool is_loopback_host(std::string_view host) {
   if (host == "localhost" || host == "::1")
     return true;
