@@ -14,6 +14,18 @@ COPY . .
 # preset is configured and built; the web viewer is bundled into clients/web/dist.
 RUN make build PRESET=ci && (cd clients/web && npm run build)
 
+# The room-affine gateway of the scaled Compose session (docker/nginx): Debian's nginx with
+# docker/nginx/embody-gateway.conf.in, rendered at start from its arguments: the listen port, then
+# one host:port per embody-server. Build it with --target gateway; the runtime below stays the
+# default target.
+FROM debian:12-slim AS gateway
+RUN apt-get update && apt-get install -y --no-install-recommends nginx \
+    && rm -rf /var/lib/apt/lists/* && mkdir -p /var/lib/embody-gateway
+COPY docker/nginx/embody-gateway.conf.in docker/nginx/render-gateway-conf /etc/embody-gateway/
+EXPOSE 8080
+ENTRYPOINT ["/bin/sh", "-c", "/etc/embody-gateway/render-gateway-conf /etc/embody-gateway/embody-gateway.conf.in /var/lib/embody-gateway/embody-gateway.conf \"$@\" && exec nginx -p /var/lib/embody-gateway -c /var/lib/embody-gateway/embody-gateway.conf -e stderr -g 'daemon off;'", "gateway"]
+CMD ["8080", "server-1:8080", "server-2:8080", "server-3:8080"]
+
 FROM debian:12-slim AS runtime
 RUN apt-get update && apt-get install -y --no-install-recommends \
       libssl3 libhidapi-hidraw0 curl ca-certificates \
