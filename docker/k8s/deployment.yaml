@@ -80,8 +80,9 @@ spec:
           resources:
             # 200 users at ~3.5 millicores each (0.35 % of a core, match gait, 60 Hz poses and
             # frames) is 700m; the tick thread and 30 % headroom for a tick's burst of writes
-            # round it to one core. Memory: the resident size measured with the bundled motion
-            # capture and 250 users stays far below 128 Mi.
+            # round it to one core. Memory: 37 MB peak resident with the match gait's database
+            # (the bundled motion capture) and 6 demo bots, measured; 250 users add about 5 MB
+            # (docs/performance.md, "Slow consumers"), so 128 Mi leaves room.
             requests:
               cpu: "1"
               memory: 128Mi
