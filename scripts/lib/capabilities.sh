@@ -7,6 +7,7 @@
 #   cap_browser     headless Chromium starts and renders a data: URL
 #   cap_node        Node.js is new enough for the web client's toolchain (scripts/versions.env)
 #   cap_compose     docker-compose parses a compose file
+#   cap_nginx       nginx accepts the gateway configuration (docker/nginx)
 
 cap_say() { printf 'capability: %s\n' "$*" >&2; }
 
@@ -74,5 +75,23 @@ cap_compose() {
   printf 'services:\n  one:\n    image: scratch\n' >"$dir/compose.yaml"
   docker-compose -f "$dir/compose.yaml" config --quiet >"$dir/log" 2>&1 ||
     { cap_say "docker-compose cannot parse a compose file:"; tail -n 3 "$dir/log" >&2; status=1; }
+  rm -rf "$dir"; return "$status"
+}
+
+# nginx accepts the gateway's configuration (docker/nginx/embody-gateway.conf.in, rendered for one
+# server): the upstream hash, proxy and map modules are there and the syntax is this version's.
+cap_nginx() {
+  local dir nginx_bin status=0
+  nginx_bin=$(command -v nginx 2>/dev/null || true)
+  [[ -z $nginx_bin && -x /usr/sbin/nginx ]] && nginx_bin=/usr/sbin/nginx
+  if [[ -z $nginx_bin ]]; then
+    cap_say "nginx not found: install Debian package nginx"; return 1
+  fi
+  dir=$(mktemp -d "${TMPDIR:-/tmp}/embody-cap-nginx.XXXXXX")
+  if ! docker/nginx/render-gateway-conf docker/nginx/embody-gateway.conf.in "$dir/gw.conf" \
+         127.0.0.1:1 127.0.0.1:2 >"$dir/log" 2>&1 ||
+     ! "$nginx_bin" -t -q -p "$dir" -c "$dir/gw.conf" -e stderr >"$dir/log" 2>&1; then
+    cap_say "nginx does not accept docker/nginx/embody-gateway.conf.in:"; tail -n 3 "$dir/log" >&2; status=1
+  fi
   rm -rf "$dir"; return "$status"
 }
