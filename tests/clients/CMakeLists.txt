@@ -12,7 +12,8 @@ endif()
 
 set(EMBODY_MOCAP_DIR_DEF EMBODY_MOCAP_DIR="${PROJECT_SOURCE_DIR}/data/mocap")
 
-add_executable(embody_client_tests url_test.cpp backoff_test.cpp cli_test.cpp)
+add_executable(embody_client_tests url_test.cpp backoff_test.cpp cli_test.cpp
+               connection_target_test.cpp)
 target_link_libraries(embody_client_tests PRIVATE embody_client embody_test_support)
 gtest_discover_tests(embody_client_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "clients.")
 
