@@ -11,6 +11,11 @@ add_test(NAME architecture.include_edges
 add_test(NAME architecture.layer_checker_catches_forbidden_edge
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --self-test)
 
+# The viewer's default avatar is generated: the committed .vrm files are what the generator builds,
+# and they parse as the 22-joint VRM rig (clients/web/tools/make_mannequin.py).
+add_test(NAME clients.web_default_avatar_matches_generator
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/clients/web/tools/make_mannequin.py --check)
+
 foreach(part core proto server tools clients bench)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
