@@ -7,6 +7,9 @@ import { AvatarView } from './scene/avatar_view';
 import { ScriptedPoseSource, WebXRPoseSource, type PoseSource } from './pose/source';
 import type { AvatarMeta, BodyState, Profile, Sex, TrackedPose } from './body/types';
 import { J } from './body/joints';
+import {
+  DEFAULT_AVATAR, MAX_VRM_BYTES, avatarUrl, disposeVrm, fetchVrmBytes, parseVrm, tintMannequin,
+} from './scene/vrm_loader';
 
 const params = new URLSearchParams(location.search);
 const flag = (k: string) => params.has(k) && params.get(k) !== '0' && params.get(k) !== 'false';
@@ -28,6 +31,9 @@ const ui = {
   mirror: $<HTMLInputElement>('opt-mirror'),
   labels: $<HTMLInputElement>('opt-labels'),
   debug: $<HTMLInputElement>('opt-debug'),
+  capsules: $<HTMLInputElement>('opt-capsules'),
+  vrmFile: $<HTMLInputElement>('vrm-file'),
+  avatarNote: $<HTMLParagraphElement>('avatar-note'),
   legend: $<HTMLDivElement>('legend'),
   hud: $<HTMLPreElement>('hud'),
 };
@@ -41,6 +47,7 @@ const scripted = flag('scripted');
 ui.spectate.checked = flag('spectate') || (!scripted && !params.has('spectate'));
 ui.mirror.checked = flag('mirror');
 ui.debug.checked = flag('debug');
+ui.capsules.checked = flag('capsules');
 if (params.has('labels')) ui.labels.checked = flag('labels');
 if (params.get('panel') === '0') $<HTMLDetailsElement>('panel').open = false;
 
@@ -109,6 +116,64 @@ function stopPoseSource(): void {
   poseSource = null;
 }
 
+// ---- Avatar models ----
+// Each body is drawn with a VRM model: the own body with the file the user opened (it stays on
+// this machine: others see the default) or the model at ?vrm=URL, every other body with the
+// model its join named (a URL or the bundled mannequin), falling back to the mannequin.
+interface ModelChoice {
+  key: string;
+  bytes: () => Promise<ArrayBuffer>;
+  mannequin: boolean;
+}
+const defaultModel: ModelChoice = {
+  key: avatarUrl(DEFAULT_AVATAR, location.href)!,
+  bytes: () => fetchVrmBytes(avatarUrl(DEFAULT_AVATAR, location.href)!),
+  mannequin: true,
+};
+function urlModel(avatar: string | undefined): ModelChoice {
+  const url = avatarUrl(avatar, location.href);
+  if (!url || url === defaultModel.key) return defaultModel;
+  return { key: url, bytes: () => fetchVrmBytes(url), mannequin: false };
+}
+let ownModel: ModelChoice = urlModel(params.get('vrm') ?? undefined);
+const skinKeys = new Map<number, string>(); // the model each view was given or is loading
+
+function modelFor(meta: AvatarMeta): ModelChoice {
+  return meta.id === client.selfId ? ownModel : urlModel(meta.avatar);
+}
+
+function skinView(view: AvatarView, choice: ModelChoice = modelFor(view.meta)): void {
+  const id = view.meta.id;
+  if (skinKeys.get(id) === choice.key) return;
+  skinKeys.set(id, choice.key);
+  choice.bytes().then(parseVrm).then((vrm) => {
+    if (views.get(id) !== view || skinKeys.get(id) !== choice.key) {
+      disposeVrm(vrm); // the view left or chose another model meanwhile
+      return;
+    }
+    if (choice.mannequin) tintMannequin(vrm, colorFor(id, id === client.selfId));
+    view.setSkin(vrm);
+    if (id === client.selfId) ui.avatarNote.textContent = choice.mannequin ? '' : 'Your avatar is loaded.';
+  }).catch((e: unknown) => {
+    console.warn(`avatar model for #${id} (${choice.key}):`, e);
+    if (id === client.selfId) ui.avatarNote.textContent = `Could not load the avatar: ${e instanceof Error ? e.message : String(e)}`;
+    if (views.get(id) === view && skinKeys.get(id) === choice.key && choice !== defaultModel) skinView(view, defaultModel);
+  });
+}
+
+ui.vrmFile.addEventListener('change', () => {
+  const file = ui.vrmFile.files?.[0];
+  if (!file) return;
+  if (file.size > MAX_VRM_BYTES) {
+    ui.avatarNote.textContent = `${file.name} is larger than ${MAX_VRM_BYTES >> 20} MiB.`;
+    return;
+  }
+  ownModel = { key: `file:${file.name}:${file.size}:${file.lastModified}`, bytes: () => file.arrayBuffer(), mannequin: false };
+  ui.avatarNote.textContent = `Loading ${file.name}…`;
+  const own = views.get(client.selfId);
+  if (own) skinView(own);
+});
+
 function colorFor(id: number, self: boolean): Color {
   if (self) return new Color().setHSL(0.12, 0.85, 0.55);
   return new Color().setHSL(((id * 0.618034) % 1 + 0.5) % 1, 0.45, 0.52);
@@ -120,12 +185,15 @@ function syncViews(): void {
       world.scene.remove(view.group);
       view.dispose();
       views.delete(id);
+      skinKeys.delete(id);
     }
   }
   for (const [id, meta] of client.avatars) {
     const existing = views.get(id);
-    if (existing) existing.setMeta(meta);
-    else addView(meta);
+    if (existing) {
+      existing.setMeta(meta);
+      skinView(existing);
+    } else addView(meta);
   }
 }
 
@@ -134,8 +202,10 @@ function addView(meta: AvatarMeta): AvatarView {
   view.group.visible = false; // until its first body arrives
   view.setLabel(ui.labels.checked);
   view.setDebug(ui.debug.checked);
+  view.setCapsules(ui.capsules.checked);
   views.set(meta.id, view);
   world.scene.add(view.group);
+  skinView(view);
   return view;
 }
 
@@ -145,9 +215,12 @@ function clearViews(): void {
     view.dispose();
   }
   views.clear();
+  skinKeys.clear();
 }
 
+let bodiesHidden = false;
 let visibleBodies = 0;
+const skinnedBodies = () => [...views.values()].filter((v) => v.group.visible && v.skinned).length;
 function updateBodies(nowS: number): void {
   const sample = client.buffer.sample(nowS);
   visibleBodies = 0;
@@ -162,7 +235,8 @@ function updateBodies(nowS: number): void {
       view.group.visible = false;
       continue;
     }
-    view.group.visible = true;
+    view.group.visible = !bodiesHidden;
+    if (bodiesHidden) continue;
     visibleBodies++;
     const self = id === client.selfId;
     view.update(body, self && local ? { head: local.hmd, left: local.left, right: local.right, hideHead: world.renderer.xr.isPresenting } : {});
@@ -209,7 +283,7 @@ function hudText(): string {
   return [
     `state    ${client.state}${client.detail ? ` (${client.detail})` : ''}`,
     `you      ${me ? `#${me.id} ${me.name}` : '–'} · ${mode}`,
-    `users    ${client.avatars.size} in room · ${visibleBodies} bodies`,
+    `users    ${client.avatars.size} in room · ${visibleBodies} bodies · ${skinnedBodies()} skinned`,
     `render   ${renderFps} fps`,
     `frames   ${s.framesPerS} /s (tick ${client.tickHz} Hz)`,
     `buffer   ${client.buffer.delayTicks} ticks = ${fmtMs(client.buffer.delayS * 1000)} · ${client.buffer.size} frames`,
@@ -232,6 +306,7 @@ ui.calibrate.addEventListener('click', () => {
 });
 ui.mirror.addEventListener('change', () => world.setMirror(ui.mirror.checked));
 ui.labels.addEventListener('change', () => views.forEach((v) => v.setLabel(ui.labels.checked)));
+ui.capsules.addEventListener('change', () => views.forEach((v) => v.setCapsules(ui.capsules.checked)));
 ui.debug.addEventListener('change', () => {
   views.forEach((v) => v.setDebug(ui.debug.checked));
   ui.legend.hidden = !ui.debug.checked;
@@ -299,6 +374,7 @@ window.__embody = {
     users: client.avatars.size,
     userNames: [...client.avatars.values()].map((a) => a.name),
     bodies: visibleBodies,
+    skinnedBodies: skinnedBodies(),
     bodyIds: client.lastFrame ? client.lastFrame.bodies.map((b) => b.id) : [],
     ownBodyVisible: views.get(client.selfId)?.group.visible ?? false,
     ownBodyFrames,
@@ -314,6 +390,14 @@ window.__embody = {
   setDebug: (on: boolean) => {
     ui.debug.checked = on;
     ui.debug.dispatchEvent(new Event('change'));
+  },
+  setCapsules: (on: boolean) => {
+    ui.capsules.checked = on;
+    ui.capsules.dispatchEvent(new Event('change'));
+  },
+  /** Hides (or shows again) every body, for comparing the scene with and without them. */
+  setBodiesHidden: (hidden: boolean) => {
+    bodiesHidden = hidden;
   },
   setMirror: (on: boolean) => {
     ui.mirror.checked = on;
@@ -331,6 +415,12 @@ window.__embody = {
     feet: v.lastBody?.feet,
     com: v.com,
     cop: v.cop,
+    skinned: v.skinned,
+    // The skinned model's world-space bounds as posed now: [min xyz, max xyz].
+    skinBounds: (() => {
+      const b = v.skinned ? v.skinBounds() : null;
+      return b ? [b.min.toArray(), b.max.toArray()] : null;
+    })(),
   })),
 };
 

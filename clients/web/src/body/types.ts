@@ -22,6 +22,8 @@ export interface AvatarMeta {
   restOffsets: Vec3[];
   /** The headset's point relative to the head joint, head frame (m), when the server sent it. */
   eyes?: Vec3;
+  /** The avatar model its user chose (a URL or a bundled model's name), display only. */
+  avatar?: string;
 }
 
 export interface BodyState {

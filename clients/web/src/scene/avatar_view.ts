@@ -1,14 +1,19 @@
-// One avatar drawn as capsules per bone, built from the welcome skeleton's rest offsets and posed
-// each frame in world space from solveWorldPose() (src/body/skeleton.ts). For the user's own avatar
-// the head and hands can be overridden by local tracking.
+// One avatar, posed each frame in world space from solveWorldPose() (src/body/skeleton.ts): drawn
+// as a skinned VRM model once one is set (setSkin; src/scene/vrm_rig.ts retargets the joints), and
+// as capsules per bone, built from the welcome skeleton's rest offsets, until then or when the
+// capsule view is chosen (setCapsules, for debugging). For the user's own avatar the head and hands
+// can be overridden by local tracking.
 import {
   BufferGeometry, CanvasTexture, CapsuleGeometry, Color, Group, Line, LineBasicMaterial, Mesh,
   MeshStandardMaterial, Quaternion, RingGeometry, SphereGeometry, Sprite, SpriteMaterial, Vector3,
-  CircleGeometry, MeshBasicMaterial, BoxGeometry, DoubleSide,
+  CircleGeometry, MeshBasicMaterial, BoxGeometry, DoubleSide, Box3, SkinnedMesh,
 } from 'three';
 import { J, JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS, FOOT_PLANTED, FOOT_STEPPING } from '../body/joints';
 import { makeWorldPose, solveWorldPose, type WorldPose } from '../body/skeleton';
 import { estimateCom, estimateCop } from '../body/balance';
+import type { VRM } from '@pixiv/three-vrm';
+import { VrmRig } from './vrm_rig';
+import { disposeVrm } from './vrm_loader';
 import type { AvatarMeta, BodyState, DevicePose, Vec3 } from '../body/types';
 
 const UP = new Vector3(0, 1, 0);
@@ -56,6 +61,11 @@ export class AvatarView {
   readonly group = new Group();
   readonly world: WorldPose = makeWorldPose();
   meta: AvatarMeta;
+  /** The capsule figure (bones, head, visor, hands). */
+  readonly capsules = new Group();
+  private skin: VrmRig | null = null;
+  private capsulesChosen = false;
+  private lastUpdateS = -1;
   private bones: Bone[] = [];
   private head: Mesh;
   private visor: Mesh;
@@ -88,8 +98,10 @@ export class AvatarView {
     this.hands = [0, 1].map(() => new Mesh(new SphereGeometry(0.05, 16, 12), this.jointMaterial));
     for (const m of [this.head, this.visor, ...this.hands]) {
       m.castShadow = true;
-      this.group.add(m);
+      this.capsules.add(m);
     }
+    this.capsules.name = 'capsules';
+    this.group.add(this.capsules);
     this.buildBones();
 
     // Debug overlay (drawn on top, no depth test so it shows through the body)
@@ -116,7 +128,7 @@ export class AvatarView {
 
   private buildBones(): void {
     for (const b of this.bones) {
-      this.group.remove(b.mesh);
+      this.capsules.remove(b.mesh);
       b.mesh.geometry.dispose();
     }
     this.bones = [];
@@ -134,7 +146,7 @@ export class AvatarView {
       const mat = p === J.leftFoot || p === J.rightFoot ? this.footMaterials[side] : this.material;
       const mesh = new Mesh(geo, mat);
       mesh.castShadow = true;
-      this.group.add(mesh);
+      this.capsules.add(mesh);
       this.bones.push({ mesh, parent: p, child: i, restLength: len });
       if (isFoot && (p === J.leftFoot || p === J.rightFoot)) this.footMeshes.push(mesh);
     }
@@ -143,8 +155,61 @@ export class AvatarView {
   setMeta(meta: AvatarMeta): void {
     const skeletonChanged = meta.restOffsets.some((o, i) => o.some((c, k) => c !== this.meta.restOffsets[i][k]));
     this.meta = meta;
-    if (skeletonChanged) this.buildBones();
+    if (skeletonChanged) {
+      this.buildBones();
+      this.skin?.fit(meta.restOffsets);
+    }
     if (this.label) this.setLabel(true);
+  }
+
+  /** Draws the body as this VRM model (owned by the view from now on), or as capsules (null). */
+  setSkin(vrm: VRM | null): void {
+    if (this.skin) {
+      this.group.remove(this.skin.vrm.scene);
+      disposeVrm(this.skin.vrm);
+      this.skin = null;
+    }
+    if (vrm) {
+      this.group.add(vrm.scene);
+      this.skin = new VrmRig(vrm);
+      this.skin.fit(this.meta.restOffsets);
+      if (this.lastBody) this.update(this.lastBody);
+    }
+    this.showChosenFigure();
+  }
+
+  /** The VRM model of this body, when one is set. */
+  get vrm(): VRM | null {
+    return this.skin?.vrm ?? null;
+  }
+
+  /** Whether the skinned model is drawn (a model is set and capsules are not chosen). */
+  get skinned(): boolean {
+    return this.skin !== null && !this.capsulesChosen;
+  }
+
+  /** World-space bounds of the skinned model as posed now (for tests; walks every vertex). */
+  skinBounds(): Box3 | null {
+    if (!this.skin) return null;
+    const out = new Box3();
+    this.skin.vrm.scene.updateMatrixWorld(true);
+    this.skin.vrm.scene.traverse((o) => {
+      if (!(o instanceof SkinnedMesh)) return;
+      o.computeBoundingBox();
+      if (o.boundingBox) out.union(o.boundingBox.clone().applyMatrix4(o.matrixWorld));
+    });
+    return out.isEmpty() ? null : out;
+  }
+
+  /** Chooses the capsule figure even when a VRM model is set (a view option, for debugging). */
+  setCapsules(on: boolean): void {
+    this.capsulesChosen = on;
+    this.showChosenFigure();
+  }
+
+  private showChosenFigure(): void {
+    this.capsules.visible = !this.skinned;
+    if (this.skin) this.skin.vrm.scene.visible = this.skinned;
   }
 
   setLabel(visible: boolean): void {
@@ -209,6 +274,13 @@ export class AvatarView {
     this.visor.position.copy(w.positions[J.head]).add(v.set(0, 0.095, 0.095).applyQuaternion(hq));
     this.visor.quaternion.copy(hq);
     this.head.visible = this.visor.visible = !o.hideHead;
+    if (this.skin && this.skinned) {
+      const now = performance.now() / 1000;
+      const dt = this.lastUpdateS < 0 ? 1 / 60 : Math.min(0.1, Math.max(0, now - this.lastUpdateS));
+      this.lastUpdateS = now;
+      this.skin.hideHead(!!o.hideHead);
+      this.skin.pose(w, dt);
+    }
     // Hands: a ball a little past the wrist, along the forearm.
     [J.leftHand, J.rightHand].forEach((h, k) => {
       const elbow = w.positions[JOINT_PARENTS[h]];
@@ -248,6 +320,7 @@ export class AvatarView {
   }
 
   dispose(): void {
+    this.setSkin(null);
     this.group.traverse((o) => {
       if (o instanceof Mesh || o instanceof Line) o.geometry.dispose();
     });
