@@ -183,7 +183,8 @@ def parts(pos):
     add("upperChest", BODY, capsule(upper, (0, neck[1] - 0.06, 0), 0.11, 1.45, 0.82))
     add("neck", BODY, capsule(neck, head, 0.045))
     eye_y = P["eye_height"] * h
-    add("head", BODY, ellipsoid((0, eye_y - 0.005, 0.0), 0.085, 0.115, 0.10))
+    # The top of the head is the stature (a model's proportions are measured against it).
+    add("head", BODY, ellipsoid((0, h - 0.115, 0.0), 0.085, 0.115, 0.10))
     # A visor across the eyes shows which way the head faces (+Z).
     add("head", VISOR, box((-0.07, eye_y - 0.02, 0.055), (0.07, eye_y + 0.025, 0.105)))
     for side, s in (("left", 1.0), ("right", -1.0)):
@@ -336,6 +337,8 @@ def build(version: str) -> bytes:
                 "modification": "allowModificationRedistribution",
             },
             "humanoid": {"humanBones": {name: {"node": i} for i, (name, _) in enumerate(JOINTS)}},
+            # three-vrm reads the look-at (where the eyes are) only when expressions exist.
+            "expressions": {"preset": {}, "custom": {}},
             "lookAt": {"offsetFromHeadBone": list(head_to_eyes), "type": "bone"},
         }}
     else:
@@ -352,6 +355,7 @@ def build(version: str) -> bytes:
                                         for i, (name, _) in enumerate(JOINTS)]},
             "firstPerson": {"firstPersonBone": J["head"], "firstPersonBoneOffset": {
                 "x": -head_to_eyes[0], "y": head_to_eyes[1], "z": -head_to_eyes[2]}},
+            "blendShapeMaster": {"blendShapeGroups": []},
             "materialProperties": [],
         }}
     while len(buf.data) % 4:
