@@ -173,6 +173,8 @@ void write_avatar(JsonWriter& w, const AvatarInfo& a) {
   w.end_array();
   if (a.eyes)
     w.key("eyes"), w.vec3(*a.eyes);
+  if (a.avatar)
+    w.key("avatar"), w.string(*a.avatar);
   w.end_object();
 }
 
@@ -185,6 +187,8 @@ void serialize(JsonWriter& w, const JoinMessage& m) {
   if (m.token)
     w.key("token"), w.string(*m.token);
   w.key("profile"), write_profile(w, m.profile);
+  if (m.avatar)
+    w.key("avatar"), w.string(*m.avatar);
   w.end_object();
 }
 void serialize(JsonWriter& w, const CalibrateMessage& m) {
@@ -399,6 +403,31 @@ bool valid_name(const std::string& s) {
   return !s.empty() && s.size() <= kMaxNameBytes;
 }
 
+// An avatar reference: 1–kMaxAvatarBytes bytes (UTF-8 already checked by the parser), no control
+// characters (C0, DEL), so it can be shown or used as a URL without escaping surprises.
+bool valid_avatar(const std::string& s) {
+  if (s.empty() || s.size() > kMaxAvatarBytes)
+    return false;
+  return std::none_of(s.begin(), s.end(), [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return u < 0x20 || u == 0x7F;
+  });
+}
+
+// The optional "avatar" of a join or an avatar entry: absent or null leaves `out` empty.
+DecodeError read_optional_avatar(const json& obj, std::optional<std::string>& out) {
+  out.reset();
+  const json* a = find(obj, "avatar");
+  if (a == nullptr || a->is_null())
+    return DecodeError::kNone;
+  std::string value;
+  EMBODY_TRY(get_string(obj, "avatar", value));
+  if (!valid_avatar(value))
+    return DecodeError::kOutOfRange;
+  out = std::move(value);
+  return DecodeError::kNone;
+}
+
 DecodeError read_profile(const json& obj, BodyProfile& out) {
   const json* p = find(obj, "profile");
   if (p == nullptr)
@@ -436,6 +465,7 @@ DecodeError read_join(const json& j, JoinMessage& m) {
       return DecodeError::kOutOfRange;
     m.token = std::move(token);
   }
+  EMBODY_TRY(read_optional_avatar(j, m.avatar));
   return read_profile(j, m.profile);
 }
 
@@ -535,7 +565,7 @@ DecodeError read_avatar(const json& a, AvatarInfo& out) {
     EMBODY_TRY(read_vec3(a, "eyes", eyes, kMaxRestOffsetAbsM));
     out.eyes = eyes;
   }
-  return DecodeError::kNone;
+  return read_optional_avatar(a, out.avatar);
 }
 
 DecodeError read_avatar_field(const json& j, AvatarInfo& out) {

@@ -402,6 +402,24 @@ void client_text_vectors() {
   add("join_bad_sex", "client_text",
       join_with(R"("version":1,"room":"lobby","name":"A","profile":{"sex":"x","mass_kg":60})"),
       "out_of_range", "sex neither female nor male");
+  JoinMessage with_avatar;
+  with_avatar.room = "lobby";
+  with_avatar.name = "Ana";
+  with_avatar.profile = {Sex::kFemale, 62.5f, std::nullopt};
+  with_avatar.avatar = "https://models.example/ana.vrm";
+  add("join_with_avatar", "client_text", encoded_text(with_avatar), "none",
+      "the optional avatar: the model the user shows, a URL (display only)");
+  const std::string join_head = R"("version":1,"room":"lobby","name":"A",)" + profile;
+  add("join_avatar_too_long", "client_text",
+      join_with(join_head + R"(,"avatar":")" + std::string(kMaxAvatarBytes + 1, 'a') + "\""),
+      "out_of_range", "an avatar of 257 bytes");
+  add("join_avatar_control_character", "client_text",
+      join_with(join_head + R"(,"avatar":"mannequin\n")"), "out_of_range",
+      "an avatar with a newline (control characters are refused)");
+  add("join_avatar_empty", "client_text", join_with(join_head + R"(,"avatar":"")"), "out_of_range",
+      "an empty avatar (absent or null means none)");
+  add("join_avatar_not_string", "client_text", join_with(join_head + R"(,"avatar":{"url":"x"})"),
+      "wrong_field_type", "an avatar that is an object, not a string");
   add("not_json", "client_text", text_bytes("{\"type\":\"join\""), "bad_json", "cut-off JSON");
   add("json_array", "client_text", text_bytes("[1,2]"), "bad_json", "JSON, but not an object");
   add("invalid_utf8", "client_text", text_bytes("{\"type\":\"ping\",\"t\":1,\"x\":\"\xff\"}"),
@@ -460,6 +478,10 @@ void server_text_vectors() {
     far.replace(far.find("\"eyes\":[0,"), 10, "\"eyes\":[9,");
     add("avatar_joined_eyes_out_of_range", "server_text", text_bytes(far), "out_of_range",
         "eyes 9 m from the head joint");
+    AvatarInfo shown = sample_avatar(13, "Ed", Sex::kMale, 70.f, 1.75f);
+    shown.avatar = "mannequin";
+    add("avatar_joined_with_avatar", "server_text", encoded_text(AvatarJoinedMessage{shown}),
+        "none", "the avatar its join named, relayed: here the bundled model's name");
   }
   add("avatar_left", "server_text", encoded_text(AvatarLeftMessage{9}), "none", "9 leaves");
   add("error_bad_pose", "server_text",

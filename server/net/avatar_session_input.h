@@ -197,6 +197,7 @@ void AvatarSession<Stream>::on_message(proto::JoinMessage& m, double) {
   request.room = m.room;
   request.name = m.name;
   request.profile = m.profile;
+  request.avatar = m.avatar;
   std::shared_ptr<AvatarSlot> slot;
   const JoinError e = state_.hub().join(request, this->weak_from_this(), slot);
   if (e == JoinError::kRoomFull) {

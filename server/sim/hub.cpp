@@ -207,6 +207,7 @@ proto::AvatarInfo Hub::info_of(const Avatar& a) const {
   proto::AvatarInfo info;
   info.id = a.id;
   info.name = a.name;
+  info.avatar = a.avatar;
   info.profile = a.profile;
   std::array<glm::vec3, core::kJointCount> offsets{};
   if (a.solver.calibrated()) {
@@ -262,6 +263,7 @@ void Hub::apply_join(Command& c, std::uint64_t tick) {
   avatar->sink = c.sink;
   avatar->id = c.slot->avatar_id();
   avatar->name = c.request.name;
+  avatar->avatar = c.request.avatar;
   avatar->profile = c.request.profile;
   if (room.recorder.is_open())
     room.recorder.join(tick, avatar->id, avatar->name, avatar->profile);

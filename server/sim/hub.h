@@ -121,6 +121,8 @@ struct JoinRequest {
   std::string room;
   std::string name;
   proto::BodyProfile profile;
+  /// The avatar model the join named (display only: relayed in avatar entries, never fetched).
+  std::optional<std::string> avatar = std::nullopt;
 };
 
 class Hub {

@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <utility>
@@ -106,6 +107,7 @@ struct Hub::Avatar {
   std::weak_ptr<MemberSink> sink;
   std::uint16_t id = 0;
   std::string name;
+  std::optional<std::string> avatar;  // the model its join named, relayed (display only)
   proto::BodyProfile profile;
   core::BodySolver solver;
   core::SolveOutput out;

@@ -61,6 +61,40 @@ TEST(Hub, WelcomeThenFramesCarryingTheLastSequenceApplied) {
   EXPECT_EQ(frame.avatars[0].last_seq, 42u);
 }
 
+// The join's display-only avatar travels like the display name: in the newcomer's welcome, in
+// the avatar_joined the others get, and in later avatar entries; an avatar without one has none.
+TEST(Hub, RelaysTheAvatarModelAJoinNamedToEveryone) {
+  Metrics metrics;
+  HubOptions options;
+  options.solve_threads = 1;
+  Hub hub(options, metrics);
+  auto first = std::make_shared<RecordingSink>();
+  auto second = std::make_shared<RecordingSink>();
+  std::shared_ptr<AvatarSlot> s1, s2;
+  ASSERT_EQ(hub.join({"r", "plain", {}}, first, s1), JoinError::kNone);
+  hub.run_tick(0);
+  ASSERT_EQ(hub.join({"r", "shown", {}, "https://models.example/a.vrm"}, second, s2),
+            JoinError::kNone);
+  hub.run_tick(1);
+  auto avatar_of = [](const std::vector<proto::AvatarInfo>& all, std::uint16_t id) {
+    for (const auto& a : all)
+      if (a.id == id)
+        return a.avatar;
+    ADD_FAILURE() << "no avatar " << id;
+    return std::optional<std::string>{};
+  };
+  proto::ServerMessage msg;
+  ASSERT_EQ(proto::decode_server_text(second->controls.at(0), msg), proto::DecodeError::kNone);
+  const auto& welcome = std::get<proto::WelcomeMessage>(msg);
+  EXPECT_EQ(avatar_of(welcome.avatars, s2->avatar_id()), "https://models.example/a.vrm");
+  EXPECT_EQ(avatar_of(welcome.avatars, s1->avatar_id()), std::nullopt);
+  ASSERT_EQ(first->controls.size(), 2u);  // its welcome, then the newcomer
+  ASSERT_EQ(proto::decode_server_text(first->controls[1], msg), proto::DecodeError::kNone);
+  ASSERT_TRUE(std::holds_alternative<proto::AvatarJoinedMessage>(msg));
+  EXPECT_EQ(std::get<proto::AvatarJoinedMessage>(msg).avatar.avatar,
+            "https://models.example/a.vrm");
+}
+
 TEST(Hub, FrameDebugPutsTheCentresOfMassAndPressureInFrames) {
   for (const bool debug : {false, true}) {
     Metrics metrics;

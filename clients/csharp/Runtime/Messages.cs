@@ -79,6 +79,9 @@ namespace Embody.Client
         // Join token (JoinToken), when it is not in the URL's ?token=.
         public string Token;
         public BodyProfile Profile = new BodyProfile();
+        // The avatar model others should draw (a URL or a model's name), display only: 1 to
+        // Wire.MaxAvatarBytes UTF-8 bytes without control characters; null for none.
+        public string Avatar;
     }
 
     // Re-measure: every field given replaces the profile's; without HeightM the server takes the
@@ -121,6 +124,8 @@ namespace Embody.Client
         // The point between the eyes relative to the head joint, in the head joint's frame
         // (+Y up, +Z forward), metres; null until the server has calibrated the avatar.
         public Vec3? Eyes;
+        // The avatar model its join named (JoinMessage.Avatar), relayed; null for none.
+        public string Avatar;
     }
 
     public sealed class WelcomeMessage : ServerMessage

@@ -252,6 +252,8 @@ namespace Embody.Client
                 if (Encoding.UTF8.GetByteCount(m.Token) > Wire.MaxTokenBytes)
                     return DecodeError.OutOfRange;
             }
+            if ((e = ReadOptionalAvatar(j, out m.Avatar)) != DecodeError.None)
+                return e;
             return ReadProfile(j, out m.Profile);
         }
 
@@ -358,6 +360,29 @@ namespace Embody.Client
                     return e;
                 avatar.Eyes = eyes;
             }
+            return ReadOptionalAvatar(a, out avatar.Avatar);
+        }
+
+        // The optional "avatar" (absent or null: none): 1 to Wire.MaxAvatarBytes UTF-8 bytes, no
+        // control characters (C0 or DEL).
+        private static DecodeError ReadOptionalAvatar(JsonValue obj, out string avatar)
+        {
+            avatar = null;
+            if (Absent(obj.Get("avatar")))
+                return DecodeError.None;
+            string value;
+            DecodeError e = GetString(obj, "avatar", out value);
+            if (e != DecodeError.None)
+                return e;
+            int bytes = Encoding.UTF8.GetByteCount(value);
+            if (bytes == 0 || bytes > Wire.MaxAvatarBytes)
+                return DecodeError.OutOfRange;
+            foreach (char c in value)
+            {
+                if (c < 0x20 || c == 0x7F)
+                    return DecodeError.OutOfRange;
+            }
+            avatar = value;
             return DecodeError.None;
         }
 
@@ -457,6 +482,8 @@ namespace Embody.Client
                 if (join.Token != null)
                     w.Key("token").String(join.Token);
                 WriteProfile(w.Key("profile"), join.Profile);
+                if (join.Avatar != null)
+                    w.Key("avatar").String(join.Avatar);
             }
             var calibrate = message as CalibrateMessage;
             if (calibrate != null)
@@ -539,6 +566,8 @@ namespace Embody.Client
             w.EndArray();
             if (a.Eyes.HasValue)
                 w.Key("eyes").Vec3(a.Eyes.Value);
+            if (a.Avatar != null)
+                w.Key("avatar").String(a.Avatar);
             w.EndObject();
         }
     }

@@ -85,6 +85,9 @@ namespace Embody.Client
         public const int MaxIdentifierBytes = 64;
         // Join token, bytes.
         public const int MaxTokenBytes = 512;
+        // The avatar model a join names (`avatar`: a URL or a model's name; display only, the
+        // server never fetches it), 1 to this many UTF-8 bytes, no control characters.
+        public const int MaxAvatarBytes = 256;
         // The `message` of an error message, UTF-8 bytes.
         public const int MaxErrorMessageBytes = 256;
         // Sustained pose rate; the server's token bucket refills at this rate.

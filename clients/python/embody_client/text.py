@@ -14,7 +14,7 @@ from typing import Any
 from .token import is_identifier
 from .wire import (
     CLIENT_TEXT_TYPES, DEVICE_NAMES, ERROR_CODES, JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS, MAX_AVATARS_PER_FRAME,
-    MAX_CLIENT_MESSAGE_BYTES, MAX_ERROR_MESSAGE_BYTES, MAX_HEIGHT_M, MAX_MASS_KG, MAX_NAME_BYTES,
+    MAX_AVATAR_BYTES, MAX_CLIENT_MESSAGE_BYTES, MAX_ERROR_MESSAGE_BYTES, MAX_HEIGHT_M, MAX_MASS_KG, MAX_NAME_BYTES,
     MAX_POSITION_ABS_M, MAX_REST_OFFSET_ABS_M, MAX_SERVER_MESSAGE_BYTES, MAX_TICK_RATE_HZ,
     MAX_TOKEN_BYTES, MIN_HEIGHT_M, MIN_MASS_KG, MIN_TICK_RATE_HZ, PROTOCOL_VERSION,
     SERVER_TEXT_TYPES, SEXES, UNIT_QUATERNION_TOLERANCE, DecodeError,
@@ -98,6 +98,18 @@ def _valid_name(s: str) -> bool:
     return 0 < len(s.encode("utf-8")) <= MAX_NAME_BYTES
 
 
+def _opt_avatar(o: dict) -> str | None:
+    """The optional avatar (a URL or a model's name, display only): 1-MAX_AVATAR_BYTES UTF-8
+    bytes without control characters; absent or null is None."""
+    if _absent(o, "avatar"):
+        return None
+    a = _str(o, "avatar")
+    if not 0 < len(a.encode("utf-8")) <= MAX_AVATAR_BYTES or any(
+            ord(c) < 0x20 or ord(c) == 0x7F for c in a):
+        raise DecodeError("out_of_range")
+    return a
+
+
 def _profile(o: dict) -> dict:
     if "profile" not in o:
         raise DecodeError("missing_field")
@@ -129,7 +141,10 @@ def _join(o: dict) -> dict:
         if len(token.encode("utf-8")) > MAX_TOKEN_BYTES:
             raise DecodeError("out_of_range")
         m["token"] = token
+    avatar = _opt_avatar(o)
     m["profile"] = _profile(o)
+    if avatar is not None:
+        m["avatar"] = avatar
     return m
 
 
@@ -201,6 +216,9 @@ def _avatar(a: Any) -> dict:
     info = {"id": avatar_id, "name": name, "profile": profile, "skeleton": bones}
     if "eyes" in a:  # the headset's point relative to the head joint, head frame, m (optional)
         info["eyes"] = _vec3(a, "eyes", MAX_REST_OFFSET_ABS_M)
+    avatar = _opt_avatar(a)
+    if avatar is not None:  # the model its join named, relayed (display only)
+        info["avatar"] = avatar
     return info
 
 
@@ -316,7 +334,7 @@ def encode_text(message: dict) -> str:
 
 
 def make_join(room: str, name: str, sex: str, mass_kg: float, height_m: float | None = None,
-              token: str | None = None) -> dict:
+              token: str | None = None, avatar: str | None = None) -> dict:
     m: dict[str, Any] = {"type": "join", "version": PROTOCOL_VERSION, "room": room, "name": name}
     if token is not None:
         m["token"] = token
@@ -324,4 +342,6 @@ def make_join(room: str, name: str, sex: str, mass_kg: float, height_m: float | 
     if height_m is not None:
         profile["height_m"] = height_m
     m["profile"] = profile
+    if avatar is not None:
+        m["avatar"] = avatar
     return m

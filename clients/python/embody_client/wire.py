@@ -71,6 +71,9 @@ MAX_NAME_BYTES = 64
 MAX_IDENTIFIER_BYTES = 64
 # Join token, bytes.
 MAX_TOKEN_BYTES = 512
+# The avatar model a join names (`avatar`: a URL or a model's name; display only, the server never
+# fetches it), 1 to this many UTF-8 bytes, no control characters.
+MAX_AVATAR_BYTES = 256
 # The `message` of an error message, UTF-8 bytes.
 MAX_ERROR_MESSAGE_BYTES = 256
 # Sustained pose rate; the server's token bucket refills at this rate.

@@ -7,6 +7,7 @@ import { AvatarView } from './scene/avatar_view';
 import { ScriptedPoseSource, WebXRPoseSource, type PoseSource } from './pose/source';
 import type { AvatarMeta, BodyState, Profile, Sex, TrackedPose } from './body/types';
 import { J } from './body/joints';
+import { MAX_AVATAR_BYTES } from './proto/wire';
 import {
   DEFAULT_AVATAR, MAX_VRM_BYTES, avatarUrl, disposeVrm, fetchVrmBytes, parseVrm, tintMannequin,
 } from './scene/vrm_loader';
@@ -82,7 +83,10 @@ function profile(): Profile {
 }
 
 function connect(): void {
-  client.connect(serverUrl, { room: ui.room.value.trim(), name: ui.name.value.trim() || 'guest', profile: profile(), token: params.get('token') ?? undefined });
+  client.connect(serverUrl, {
+    room: ui.room.value.trim(), name: ui.name.value.trim() || 'guest', profile: profile(),
+    token: params.get('token') ?? undefined, avatar: sharedAvatar(),
+  });
 }
 
 function onState(s: ConnectionState): void {
@@ -136,6 +140,11 @@ function urlModel(avatar: string | undefined): ModelChoice {
   return { key: url, bytes: () => fetchVrmBytes(url), mannequin: false };
 }
 let ownModel: ModelChoice = urlModel(params.get('vrm') ?? undefined);
+/** What the join tells the others to draw: the ?vrm= URL (a file opened here is never sent). */
+function sharedAvatar(): string | undefined {
+  const v = params.get('vrm');
+  return v && !ownModel.key.startsWith('file:') && ownModel !== defaultModel && new TextEncoder().encode(ownModel.key).length <= MAX_AVATAR_BYTES ? ownModel.key : undefined;
+}
 const skinKeys = new Map<number, string>(); // the model each view was given or is loading
 
 function modelFor(meta: AvatarMeta): ModelChoice {

@@ -11,6 +11,8 @@ export interface JoinParams {
   name: string;
   profile: Profile;
   token?: string;
+  /** The avatar model others should draw for this user (a URL or a model's name), display only. */
+  avatar?: string;
 }
 
 export interface ClientStats {

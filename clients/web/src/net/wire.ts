@@ -25,11 +25,12 @@ function toMeta(a: proto.AvatarInfo): AvatarMeta {
   if (a.profile.height_m !== undefined) profile.heightM = a.profile.height_m;
   const meta: AvatarMeta = { id: a.id, name: a.name, profile, restOffsets: a.skeleton.map((b) => [...b.offset] as Vec3) };
   if (a.eyes) meta.eyes = [...a.eyes] as Vec3;
+  if (a.avatar !== undefined) meta.avatar = a.avatar;
   return meta;
 }
 
-export function encodeJoin(j: { room: string; name: string; profile: Profile; token?: string }): string {
-  return proto.encodeText(proto.makeJoin(j.room, j.name, toProfile(j.profile), j.token));
+export function encodeJoin(j: { room: string; name: string; profile: Profile; token?: string; avatar?: string }): string {
+  return proto.encodeText(proto.makeJoin(j.room, j.name, toProfile(j.profile), j.token, j.avatar));
 }
 
 export function encodePing(clientTimeS: number): string {

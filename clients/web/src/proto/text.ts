@@ -5,7 +5,7 @@ import type { PoseMessage, Quat, Vec3 } from './binary';
 import { isIdentifier } from './token';
 import {
   CLIENT_TEXT_TYPES, DEVICE_NAMES, ERROR_CODES, JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS,
-  MAX_AVATARS_PER_FRAME, MAX_CLIENT_MESSAGE_BYTES, MAX_ERROR_MESSAGE_BYTES, MAX_HEIGHT_M,
+  MAX_AVATAR_BYTES, MAX_AVATARS_PER_FRAME, MAX_CLIENT_MESSAGE_BYTES, MAX_ERROR_MESSAGE_BYTES, MAX_HEIGHT_M,
   MAX_MASS_KG, MAX_NAME_BYTES,
   MAX_POSITION_ABS_M, MAX_REST_OFFSET_ABS_M, MAX_SERVER_MESSAGE_BYTES, MAX_TICK_RATE_HZ,
   MAX_TOKEN_BYTES, MIN_HEIGHT_M, MIN_MASS_KG, MIN_TICK_RATE_HZ, PROTOCOL_VERSION,
@@ -15,9 +15,10 @@ import {
 
 export type Sex = (typeof SEXES)[number];
 export interface BodyProfile { sex: Sex; mass_kg: number; height_m?: number }
+/** `avatar`: the model the user shows (a URL or a model's name), display only; optional. */
 export interface JoinMessage {
   type: 'join'; version: number; room: string; name: string; token?: string;
-  profile: BodyProfile;
+  profile: BodyProfile; avatar?: string;
 }
 export interface CalibrateMessage { type: 'calibrate'; sex?: Sex; mass_kg?: number; height_m?: number }
 export interface LeaveMessage { type: 'leave' }
@@ -25,13 +26,15 @@ export interface PingMessage { type: 'ping'; t: number }
 export type ClientMessage = JoinMessage | CalibrateMessage | LeaveMessage | PoseMessage | PingMessage;
 
 export interface Bone { name: string; parent: number; offset: Vec3 }
-/** `eyes`: the headset's point relative to the head joint, in the head's frame (m); optional. */
+/** `eyes`: the headset's point relative to the head joint, in the head's frame (m); optional.
+ *  `avatar`: the model its join named, relayed; optional. */
 export interface AvatarInfo {
   id: number;
   name: string;
   profile: BodyProfile;
   skeleton: Bone[];
   eyes?: Vec3;
+  avatar?: string;
 }
 export interface WelcomeMessage {
   type: 'welcome'; version: number; avatar_id: number; room: string; tick_rate_hz: number;
@@ -124,6 +127,16 @@ function sex(s: string): Sex {
 }
 
 const validName = (s: string) => s.length > 0 && utf8Length(s) <= MAX_NAME_BYTES;
+// 1–MAX_AVATAR_BYTES UTF-8 bytes, no control characters (C0 or DEL).
+const validAvatar = (s: string) => s.length > 0 && utf8Length(s) <= MAX_AVATAR_BYTES && !/[\u0000-\u001f\u007f]/.test(s);
+
+/** The optional `avatar` (absent or null: none). */
+function optAvatar(o: Obj): string | undefined {
+  if (absent(o, 'avatar')) return undefined;
+  const a = str(o, 'avatar');
+  if (!validAvatar(a)) refuse('out_of_range');
+  return a;
+}
 
 function profile(o: Obj): BodyProfile {
   if (!present(o, 'profile')) refuse('missing_field');
@@ -148,8 +161,12 @@ function join(o: Obj): JoinMessage {
     token = str(o, 'token');
     if (utf8Length(token) > MAX_TOKEN_BYTES) refuse('out_of_range');
   }
+  const av = optAvatar(o);
   const prof = profile(o);
-  return { type: 'join', version, room, name, ...(token !== undefined ? { token } : {}), profile: prof };
+  return {
+    type: 'join', version, room, name, ...(token !== undefined ? { token } : {}), profile: prof,
+    ...(av !== undefined ? { avatar: av } : {}),
+  };
 }
 
 function calibrate(o: Obj): CalibrateMessage {
@@ -203,6 +220,8 @@ function avatar(a: Json): AvatarInfo {
   });
   const info: AvatarInfo = { id, name, profile: prof, skeleton };
   if (present(a, 'eyes')) info.eyes = vec3(a, 'eyes', MAX_REST_OFFSET_ABS_M);
+  const av = optAvatar(a);
+  if (av !== undefined) info.avatar = av;
   return info;
 }
 
@@ -315,9 +334,9 @@ export function encodeText(message: ClientMessage | ServerMessage): string {
 }
 
 /** Builds a join message with the fields in canonical order. */
-export function makeJoin(room: string, name: string, prof: BodyProfile, token?: string): JoinMessage {
+export function makeJoin(room: string, name: string, prof: BodyProfile, token?: string, avatar?: string): JoinMessage {
   return {
     type: 'join', version: PROTOCOL_VERSION, room, name, ...(token !== undefined ? { token } : {}),
-    profile: prof,
+    profile: prof, ...(avatar !== undefined ? { avatar } : {}),
   };
 }

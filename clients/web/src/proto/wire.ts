@@ -64,6 +64,9 @@ export const MAX_NAME_BYTES = 64;
 export const MAX_IDENTIFIER_BYTES = 64;
 // Join token, bytes.
 export const MAX_TOKEN_BYTES = 512;
+// The avatar model a join names (`avatar`: a URL or a model's name; display only, the server never
+// fetches it), 1 to this many UTF-8 bytes, no control characters.
+export const MAX_AVATAR_BYTES = 256;
 // The `message` of an error message, UTF-8 bytes.
 export const MAX_ERROR_MESSAGE_BYTES = 256;
 // Sustained pose rate; the server's token bucket refills at this rate.

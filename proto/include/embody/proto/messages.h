@@ -58,6 +58,9 @@ struct JoinMessage {
   std::string name;                          // display name: 1–64 UTF-8 bytes
   std::optional<std::string> token;          // join token (token.h); may instead ride in ?token=
   BodyProfile profile;
+  // The avatar model the user shows (a URL or a model's name), display only: the server relays it
+  // and never fetches it. 1–kMaxAvatarBytes UTF-8 bytes without control characters; JSON "avatar".
+  std::optional<std::string> avatar = std::nullopt;
   friend bool operator==(const JoinMessage&, const JoinMessage&) = default;
 };
 
@@ -102,6 +105,8 @@ struct AvatarInfo {
   // in the head joint's frame (+Y up, +Z forward, as the rest pose), metres. JSON "eyes"; optional
   // (a 1.0 server may not send it), every field within kMaxRestOffsetAbsM.
   std::optional<Vec3> eyes;
+  // The avatar model its join named (JoinMessage::avatar), relayed unchanged; JSON "avatar".
+  std::optional<std::string> avatar = std::nullopt;
   friend bool operator==(const AvatarInfo&, const AvatarInfo&) = default;
 };
 

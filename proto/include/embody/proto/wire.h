@@ -117,6 +117,9 @@ inline constexpr std::size_t kMaxNameBytes = 64;
 inline constexpr std::size_t kMaxIdentifierBytes = 64;
 // Join token, bytes.
 inline constexpr std::size_t kMaxTokenBytes = 512;
+// The avatar model a join names (`avatar`: a URL or a model's name; display only, the server never
+// fetches it), 1 to this many UTF-8 bytes, no control characters.
+inline constexpr std::size_t kMaxAvatarBytes = 256;
 // The `message` of an error message, UTF-8 bytes.
 inline constexpr std::size_t kMaxErrorMessageBytes = 256;
 // Sustained pose rate; the server's token bucket refills at this rate.
