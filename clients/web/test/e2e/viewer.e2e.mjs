@@ -5,6 +5,9 @@
 // Checks, each with a deadline:
 //   1. a spectator page joins the demo room, the HUD counts the bots, their bodies stand on the floor;
 //   2. the canvas is drawn (not uniform) and its pixels change between two screenshots;
+//   2b. every body is drawn as a skinned VRM model (the default mannequin), its mesh's lowest point
+//      near the floor and its top at head height, the bodies change the picture against the same
+//      scene without them, and the capsule view toggles back and forth;
 //   3. a scripted headset client (?scripted=1) gets its own avatar back (frames carry its id with
 //      last_seq advancing), its head is at head height near the scripted HMD, and the spectator
 //      sees one more body.
@@ -126,6 +129,34 @@ try {
   const cmp = await comparePngs(viewer, shotA, shotB);
   check(cmp.lumaStd > 1.5, 'the canvas shows a scene (not a uniform colour)', `luma std ${cmp.lumaStd.toFixed(1)}`);
   check(cmp.changed > 0.001, 'canvas pixels change between two screenshots 0.7 s apart', `${(cmp.changed * 100).toFixed(2)} % of ${cmp.w}×${cmp.h} pixels changed`);
+
+  // ---- 2b. Skinned VRM bodies ----
+  const skinned = await waitFor(viewer, (n) => window.__embody.state().skinnedBodies >= n, bots, 15000);
+  s = await state(viewer);
+  check(skinned && s.skinnedBodies === s.bodies, 'every body is a skinned VRM model', `${s.skinnedBodies} skinned of ${s.bodies} bodies`);
+  const skins = await viewer.evaluate(() => window.__embody.bodies());
+  // The mannequin's soles are its lowest point: near the floor whenever a foot is planted (a bot
+  // may be mid-step with the other foot up; the lower one is down). Its top is the head.
+  const skinDesc = skins.map((b) => b.skinBounds ? `${b.name}: mesh y ${b.skinBounds[0][1].toFixed(2)}..${b.skinBounds[1][1].toFixed(2)}` : `${b.name}: none`).join('; ');
+  const onFloor = skins.filter((b) => b.skinBounds && b.skinBounds[0][1] > -0.08 && b.skinBounds[0][1] < 0.12);
+  check(skins.length > 0 && onFloor.length === skins.length, 'every skinned body has its feet on the floor (mesh bottom within -0.08..0.12 m)', skinDesc);
+  // Its top is the head (20–30 cm above the head joint) or a raised hand (up to an arm's length).
+  const tall = skins.filter((b) => b.skinBounds && b.skinBounds[1][1] > b.joints[5][1] + 0.1 && b.skinBounds[1][1] < b.joints[5][1] + 0.9);
+  check(tall.length === skins.length, 'every skinned body covers its head (mesh top 0.1–0.9 m above the head joint)', skinDesc);
+  const withBodies = await canvas.screenshot();
+  await viewer.evaluate(() => window.__embody.setBodiesHidden(true));
+  await viewer.waitForTimeout(300);
+  const empty = await canvas.screenshot();
+  await viewer.evaluate(() => window.__embody.setBodiesHidden(false));
+  const vsEmpty = await comparePngs(viewer, withBodies, empty);
+  check(vsEmpty.changed > 0.003, 'the skinned bodies change the picture against the empty scene', `${(vsEmpty.changed * 100).toFixed(2)} % of pixels differ`);
+  await viewer.evaluate(() => window.__embody.setCapsules(true));
+  await viewer.waitForTimeout(200);
+  const caps = await state(viewer);
+  await viewer.evaluate(() => window.__embody.setCapsules(false));
+  await viewer.waitForTimeout(200);
+  const back = await state(viewer);
+  check(caps.skinnedBodies === 0 && caps.bodies === bots && back.skinnedBodies === bots, 'the capsule view toggles the skinned models off and on', `capsules: ${caps.skinnedBodies} skinned of ${caps.bodies}; back: ${back.skinnedBodies}`);
 
   // ---- 3. Scripted headset ----
   const headset = await context.newPage();
