@@ -353,8 +353,15 @@ def build(version: str) -> bytes:
             },
             "humanoid": {"humanBones": [{"bone": name, "node": i, "useDefaultValues": True}
                                         for i, (name, _) in enumerate(JOINTS)]},
-            "firstPerson": {"firstPersonBone": J["head"], "firstPersonBoneOffset": {
-                "x": -head_to_eyes[0], "y": head_to_eyes[1], "z": -head_to_eyes[2]}},
+            "firstPerson": {
+                "firstPersonBone": J["head"], "firstPersonBoneOffset": {
+                    "x": -head_to_eyes[0], "y": head_to_eyes[1], "z": -head_to_eyes[2]},
+                "lookAtTypeName": "Bone",
+                # The linear curve, the only one three-vrm takes without a warning.
+                **{name: {"curve": [0, 0, 0, 1, 1, 1, 1, 0], "xRange": 90, "yRange": 10}
+                   for name in ("lookAtHorizontalInner", "lookAtHorizontalOuter",
+                                "lookAtVerticalDown", "lookAtVerticalUp")},
+            },
             "blendShapeMaster": {"blendShapeGroups": []},
             "materialProperties": [],
         }}
