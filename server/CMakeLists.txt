@@ -10,6 +10,7 @@ add_library(embody_sim STATIC
   sim/hub.cpp
   sim/hub_tick.cpp
   sim/recording.cpp
+  sim/proportions.cpp
   sim/demo_bots.cpp
   app/config.cpp)
 target_include_directories(embody_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -191,6 +191,30 @@ void serialize(JsonWriter& w, const JoinMessage& m) {
     w.key("avatar"), w.string(*m.avatar);
   w.end_object();
 }
+struct ProportionField {
+  const char* key;
+  float Proportions::*member;
+};
+// In canonical (JSON) order.
+constexpr ProportionField kProportionFields[] = {
+    {"eye_height", &Proportions::eye_height},
+    {"chin_height", &Proportions::chin_height},
+    {"neck_height", &Proportions::neck_height},
+    {"shoulder_height", &Proportions::shoulder_height},
+    {"hip_height", &Proportions::hip_height},
+    {"knee_height", &Proportions::knee_height},
+    {"ankle_height", &Proportions::ankle_height},
+    {"shoulder_width", &Proportions::shoulder_width},
+    {"hip_width", &Proportions::hip_width},
+    {"upper_arm_length", &Proportions::upper_arm_length},
+    {"forearm_length", &Proportions::forearm_length},
+    {"hand_length", &Proportions::hand_length},
+    {"foot_length", &Proportions::foot_length},
+    {"eye_forward", &Proportions::eye_forward},
+    {"upper_trunk_share", &Proportions::upper_trunk_share},
+    {"middle_trunk_share", &Proportions::middle_trunk_share},
+};
+
 void serialize(JsonWriter& w, const CalibrateMessage& m) {
   w.begin_object();
   w.key("type"), w.string("calibrate");
@@ -200,6 +224,13 @@ void serialize(JsonWriter& w, const CalibrateMessage& m) {
     w.key("mass_kg"), w.number(*m.mass_kg);
   if (m.height_m)
     w.key("height_m"), w.number(*m.height_m);
+  if (m.proportions) {
+    w.key("proportions");
+    w.begin_object();
+    for (const auto& f : kProportionFields)
+      w.key(f.key), w.number((*m.proportions).*f.member);
+    w.end_object();
+  }
   w.end_object();
 }
 void serialize(JsonWriter& w, const LeaveMessage&) {
@@ -479,7 +510,23 @@ DecodeError read_calibrate(const json& j, CalibrateMessage& m) {
     m.sex = value;
   }
   EMBODY_TRY(get_optional_number(j, "mass_kg", kMinMassKg, kMaxMassKg, m.mass_kg));
-  return get_optional_number(j, "height_m", kMinHeightM, kMaxHeightM, m.height_m);
+  EMBODY_TRY(get_optional_number(j, "height_m", kMinHeightM, kMaxHeightM, m.height_m));
+  const json* p = find(j, "proportions");
+  if (p == nullptr || p->is_null())
+    return DecodeError::kNone;
+  if (!p->is_object())
+    return DecodeError::kWrongFieldType;
+  Proportions value;
+  for (const auto& f : kProportionFields) {
+    double v = 0;
+    EMBODY_TRY(get_number(*p, f.key, v));
+    EMBODY_TRY(check_range(v, 0.0, 1.0));
+    value.*f.member = static_cast<float>(v);
+  }
+  if (!valid(value))
+    return DecodeError::kOutOfRange;
+  m.proportions = value;
+  return DecodeError::kNone;
 }
 
 DecodeError read_vec3(const json& obj, const char* key, Vec3& out, double limit) {
@@ -631,6 +678,21 @@ DecodeError parse_envelope(std::string_view text, std::size_t limit, Direction d
 }
 
 }  // namespace
+
+bool valid(const Proportions& p) {
+  for (const auto& f : kProportionFields) {
+    const float v = p.*f.member;
+    if (!std::isfinite(v) || v < 0.f || v > 1.f)
+      return false;
+  }
+  const bool positive = p.ankle_height > 0.f && p.shoulder_width > 0.f && p.hip_width > 0.f &&
+                        p.upper_arm_length > 0.f && p.forearm_length > 0.f && p.hand_length > 0.f &&
+                        p.foot_length > 0.f;
+  const bool ordered = p.ankle_height < p.knee_height && p.knee_height < p.hip_height &&
+                       p.hip_height < p.shoulder_height && p.shoulder_height <= p.neck_height &&
+                       p.neck_height < p.chin_height && p.chin_height < p.eye_height;
+  return positive && ordered && p.upper_trunk_share + p.middle_trunk_share < 1.f;
+}
 
 DecodeError decode_client_text(std::string_view text, ClientMessage& out) noexcept {
   try {

@@ -369,6 +369,28 @@ void client_text_vectors() {
   add("calibrate_height", "client_text", encoded_text(cal), "none", "calibrate with a height");
   add("calibrate_empty", "client_text", text_bytes(R"({"type":"calibrate"})"), "none",
       "calibrate: take the height from the HMD");
+  CalibrateMessage shaped;
+  shaped.proportions = Proportions{0.93f, 0.865f, 0.82f, 0.815f, 0.52f, 0.28f, 0.04f, 0.25f,
+                                   0.2f,  0.19f,  0.15f, 0.11f,  0.15f, 0.05f, 0.4f,  0.35f};
+  add("calibrate_with_proportions", "client_text", encoded_text(shaped), "none",
+      "the proportions of the humanoid the user wears (fractions of its stature)");
+  std::string text = to_text(shaped);
+  auto with_field = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    t.replace(t.find(from), from.size(), to);
+    return text_bytes(t);
+  };
+  add("calibrate_proportions_disordered", "client_text",
+      with_field("\"knee_height\":0.28", "\"knee_height\":0.6"), "out_of_range",
+      "knees above the hips");
+  add("calibrate_proportions_above_one", "client_text",
+      with_field("\"shoulder_width\":0.25", "\"shoulder_width\":1.5"), "out_of_range",
+      "a width of 1.5 statures");
+  add("calibrate_proportions_missing_field", "client_text", with_field("\"hand_length\":0.11,", ""),
+      "missing_field", "no hand_length");
+  add("calibrate_proportions_not_object", "client_text",
+      text_bytes(R"({"type":"calibrate","proportions":[0.93,0.865]})"), "wrong_field_type",
+      "proportions as an array");
   add("leave", "client_text", encoded_text(LeaveMessage{}), "none", "leave");
   add("ping", "client_text", encoded_text(PingMessage{12.75}), "none", "ping with client time");
   add("pose_json_all_devices", "client_text", encoded_text(sample_pose()), "none",

@@ -321,7 +321,9 @@ void Hub::apply_calibrate(Command& c, std::uint64_t tick) {
       a->profile.mass_kg = *c.calibrate.mass_kg;
     if (c.calibrate.height_m)
       a->profile.height_m = *c.calibrate.height_m;
-    a->needs_calibration = true;  // re-measured from the next HMD pose
+    if (c.calibrate.proportions)
+      a->proportions = *c.calibrate.proportions;  // proto::valid: the decoder checked them
+    a->needs_calibration = true;                  // re-measured from the next HMD pose
     if (room.recorder.is_open())
       room.recorder.calibrate(tick, a->id, c.calibrate);
   }

@@ -109,6 +109,8 @@ struct Hub::Avatar {
   std::string name;
   std::optional<std::string> avatar;  // the model its join named, relayed (display only)
   proto::BodyProfile profile;
+  // The humanoid the user wears, from its last calibrate that had them; none: the default humanoid.
+  std::optional<proto::Proportions> proportions;
   core::BodySolver solver;
   core::SolveOutput out;
   core::TrackingInput input;

@@ -9,6 +9,7 @@
 #include "sim/hub.h"
 #include "sim/hub_state.h"
 #include "sim/log.h"
+#include "sim/proportions.h"
 
 namespace embody::server {
 namespace {
@@ -170,12 +171,19 @@ void Hub::solve_room(Room& room, std::uint64_t tick) {
       // Spread the avatars' searches over the ticks of a search interval (a search costs ~6 ticks'
       // worth of an avatar's solve; in step they would overrun the tick together).
       a.solver.set_match_search_phase(static_cast<float>(a.id % kSearchPhases) / kSearchPhases);
-      core::CalibrationError err = a.solver.calibrate(profile, params, a.input);
+      // The user's own humanoid when a calibrate gave its proportions, else the default one.
+      const auto calibrate = [&] {
+        return a.proportions ? a.solver.calibrate(
+                                   profile, params, a.input,
+                                   to_solver_proportions(*a.proportions, params.eye_height_ratio))
+                             : a.solver.calibrate(profile, params, a.input);
+      };
+      core::CalibrationError err = calibrate();
       if (err == core::CalibrationError::height_out_of_range) {
         // Eye height implies an impossible stature (sitting, kneeling): keep the profile's height
         // and move the ground instead (the paper's §3.2 mode).
         params.calibration_mode = core::CalibrationMode::fixed_avatar_ground_offset;
-        err = a.solver.calibrate(profile, params, a.input);
+        err = calibrate();
       }
       if (err != core::CalibrationError::ok)
         continue;

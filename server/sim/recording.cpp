@@ -1,5 +1,6 @@
 #include "sim/recording.h"
 
+#include <array>
 #include <bit>
 #include <cstring>
 #include <map>
@@ -93,6 +94,35 @@ void head(Out& o, RecordKind kind, std::uint64_t tick) {
   o.u64(tick);
 }
 
+// The proportions in the order a calibrate record stores them (docs/protocol.md §3).
+constexpr std::size_t kProportionCount = 16;
+std::array<float, kProportionCount> proportion_values(const proto::Proportions& p) {
+  return {p.eye_height,  p.chin_height,      p.neck_height,       p.shoulder_height,
+          p.hip_height,  p.knee_height,      p.ankle_height,      p.shoulder_width,
+          p.hip_width,   p.upper_arm_length, p.forearm_length,    p.hand_length,
+          p.foot_length, p.eye_forward,      p.upper_trunk_share, p.middle_trunk_share};
+}
+proto::Proportions proportions_from(const std::array<float, kProportionCount>& v) {
+  proto::Proportions p;
+  p.eye_height = v[0];
+  p.chin_height = v[1];
+  p.neck_height = v[2];
+  p.shoulder_height = v[3];
+  p.hip_height = v[4];
+  p.knee_height = v[5];
+  p.ankle_height = v[6];
+  p.shoulder_width = v[7];
+  p.hip_width = v[8];
+  p.upper_arm_length = v[9];
+  p.forearm_length = v[10];
+  p.hand_length = v[11];
+  p.foot_length = v[12];
+  p.eye_forward = v[13];
+  p.upper_trunk_share = v[14];
+  p.middle_trunk_share = v[15];
+  return p;
+}
+
 }  // namespace
 
 std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes) {
@@ -144,10 +174,15 @@ void RecordWriter::calibrate(std::uint64_t tick, std::uint16_t id,
   Out o;
   head(o, RecordKind::kCalibrate, tick);
   o.u16(id);
-  o.u8(static_cast<std::uint8_t>((m.sex ? 1 : 0) | (m.mass_kg ? 2 : 0) | (m.height_m ? 4 : 0)));
+  o.u8(static_cast<std::uint8_t>((m.sex ? 1 : 0) | (m.mass_kg ? 2 : 0) | (m.height_m ? 4 : 0) |
+                                 (m.proportions ? 8 : 0)));
   o.u8(static_cast<std::uint8_t>(m.sex.value_or(proto::Sex::kFemale)));
   o.f32(m.mass_kg.value_or(0.f));
   o.f32(m.height_m.value_or(0.f));
+  if (m.proportions) {
+    for (const float v : proportion_values(*m.proportions))
+      o.f32(v);
+  }
   o.write_to(file_);
 }
 
@@ -253,6 +288,14 @@ bool RecordReader::next(RecordEvent& e) {
         e.calibrate.mass_kg = mass;
       if (bits & 4)
         e.calibrate.height_m = height;
+      if (bits & 8) {
+        std::array<float, kProportionCount> values{};
+        for (float& v : values)
+          v = in.f32();
+        proto::Proportions p = proportions_from(values);
+        if (proto::valid(p))  // a damaged file is not trusted more than a client
+          e.calibrate.proportions = p;
+      }
       break;
     }
     case RecordKind::kPose: {

@@ -4,7 +4,9 @@
 //   u8 kind, u64 tick, payload:
 //     1 join      u16 id, u16 name length, name, u8 sex, f32 mass_kg, u8 has_height, f32 height_m
 //     2 leave     u16 id
-//     3 calibrate u16 id, u8 presence bits (sex, mass, height), u8 sex, f32 mass, f32 height
+//     3 calibrate u16 id, u8 presence bits (1 sex, 2 mass, 4 height, 8 proportions), u8 sex,
+//                 f32 mass, f32 height, then with bit 8 the 16 proportions as f32 in the order of
+//                 docs/protocol.md §3 (eye_height … middle_trunk_share)
 //     4 pose      u16 id, u32 seq, f64 client_time_s, u8 valid_mask, 3 × (3 f32 position, 4 f32
 //     quat) 5 frame     u32 size, u64 FNV-1a 64 of the frame bytes
 // Records of one tick come in the order the tick applied them (commands, poses, frame), so replay

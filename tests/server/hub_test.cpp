@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -93,6 +94,45 @@ TEST(Hub, RelaysTheAvatarModelAJoinNamedToEveryone) {
   ASSERT_TRUE(std::holds_alternative<proto::AvatarJoinedMessage>(msg));
   EXPECT_EQ(std::get<proto::AvatarJoinedMessage>(msg).avatar.avatar,
             "https://models.example/a.vrm");
+}
+
+// A calibrate with proportions rebuilds the avatar for that humanoid: the next avatar_updated's
+// skeleton has its upper arm at the given fraction of the stature the HMD implies (rescaled so the
+// eyes are at the solver's eye ratio), and later calibrates without proportions keep them.
+TEST(Hub, CalibrateWithProportionsFitsTheSkeletonToThem) {
+  Metrics metrics;
+  HubOptions options;
+  options.solve_threads = 1;
+  Hub hub(options, metrics);
+  auto sink = std::make_shared<RecordingSink>();
+  std::shared_ptr<AvatarSlot> slot;
+  ASSERT_EQ(hub.join({"r", "me", {}}, sink, slot), JoinError::kNone);
+  std::uint32_t seq = 0;
+  auto upper_arm_after_calibrating = [&](const proto::CalibrateMessage& m) {
+    hub.calibrate(slot, m);
+    slot->post(standing(++seq, 0.f));
+    sink->controls.clear();
+    hub.run_tick(seq);
+    for (const auto& text : sink->controls) {
+      proto::ServerMessage msg;
+      if (proto::decode_server_text(text, msg) == proto::DecodeError::kNone &&
+          std::holds_alternative<proto::AvatarUpdatedMessage>(msg)) {
+        const auto& o = std::get<proto::AvatarUpdatedMessage>(msg).avatar.skeleton.rest_offsets_ls;
+        return std::hypot(o[8].x, o[8].y, o[8].z);  // leftLowerArm: the upper arm's length
+      }
+    }
+    ADD_FAILURE() << "no avatar_updated";
+    return 0.f;
+  };
+  const float stature = 1.65f / 0.936f;  // the HMD's height / the solver's eye ratio
+  const float default_arm = upper_arm_after_calibrating({});
+  EXPECT_NEAR(default_arm, 0.186f * stature, 1e-3f);
+  proto::CalibrateMessage shaped;
+  shaped.proportions = proto::Proportions{0.93f, 0.865f, 0.82f, 0.815f, 0.52f, 0.28f, 0.04f, 0.25f,
+                                          0.2f,  0.22f,  0.15f, 0.11f,  0.15f, 0.05f, 0.4f,  0.35f};
+  const float long_arm = 0.22f * 0.936f / 0.93f * stature;
+  EXPECT_NEAR(upper_arm_after_calibrating(shaped), long_arm, 1e-3f);
+  EXPECT_NEAR(upper_arm_after_calibrating({}), long_arm, 1e-3f);
 }
 
 TEST(Hub, FrameDebugPutsTheCentresOfMassAndPressureInFrames) {
@@ -292,6 +332,14 @@ TEST(Recording, ARecordedRoomReplaysToBitIdenticalFrames) {
         hub.join({"rec", "b", {}}, {}, b);
       if (t == 100)
         hub.calibrate(a, proto::CalibrateMessage{std::nullopt, 90.f, std::nullopt});
+      if (t == 60) {
+        // b wears a humanoid of its own: the recording must carry it for the frames to match.
+        proto::CalibrateMessage shaped;
+        shaped.proportions =
+            proto::Proportions{0.93f, 0.865f, 0.82f, 0.815f, 0.52f, 0.28f, 0.04f, 0.25f,
+                               0.2f,  0.22f,  0.15f, 0.11f,  0.15f, 0.05f, 0.4f,  0.35f};
+        hub.calibrate(b, shaped);
+      }
       if (t == 150)
         hub.leave(b);
       if (t % 2 == 0)

@@ -92,6 +92,68 @@ namespace Embody.Client
         public Sex? Sex;
         public float? MassKg;
         public float? HeightM;
+        // The proportions of the humanoid the user wears (e.g. measured from their model); null
+        // keeps the server's default humanoid (or the proportions sent before).
+        public Proportions Proportions;
+    }
+
+    // A humanoid's proportions, each a fraction of its stature (docs/protocol.md §3, "The avatar's
+    // proportions"): every field in [0, 1]; ankle height, widths and lengths > 0; heights in the
+    // order ankle < knee < hip < shoulder <= neck < chin < eye; the trunk shares sum below 1.
+    public sealed class Proportions
+    {
+        public float EyeHeight, ChinHeight, NeckHeight, ShoulderHeight, HipHeight, KneeHeight, AnkleHeight;
+        public float ShoulderWidth, HipWidth, UpperArmLength, ForearmLength, HandLength, FootLength;
+        public float EyeForward, UpperTrunkShare, MiddleTrunkShare;
+
+        // JSON keys in canonical order, with the field each names.
+        public static readonly string[] Keys =
+        {
+            "eye_height", "chin_height", "neck_height", "shoulder_height", "hip_height", "knee_height",
+            "ankle_height", "shoulder_width", "hip_width", "upper_arm_length", "forearm_length",
+            "hand_length", "foot_length", "eye_forward", "upper_trunk_share", "middle_trunk_share",
+        };
+
+        public float Get(int i)
+        {
+            switch (i)
+            {
+                case 0: return EyeHeight; case 1: return ChinHeight; case 2: return NeckHeight;
+                case 3: return ShoulderHeight; case 4: return HipHeight; case 5: return KneeHeight;
+                case 6: return AnkleHeight; case 7: return ShoulderWidth; case 8: return HipWidth;
+                case 9: return UpperArmLength; case 10: return ForearmLength; case 11: return HandLength;
+                case 12: return FootLength; case 13: return EyeForward; case 14: return UpperTrunkShare;
+                default: return MiddleTrunkShare;
+            }
+        }
+
+        public void Set(int i, float v)
+        {
+            switch (i)
+            {
+                case 0: EyeHeight = v; break; case 1: ChinHeight = v; break; case 2: NeckHeight = v; break;
+                case 3: ShoulderHeight = v; break; case 4: HipHeight = v; break; case 5: KneeHeight = v; break;
+                case 6: AnkleHeight = v; break; case 7: ShoulderWidth = v; break; case 8: HipWidth = v; break;
+                case 9: UpperArmLength = v; break; case 10: ForearmLength = v; break; case 11: HandLength = v; break;
+                case 12: FootLength = v; break; case 13: EyeForward = v; break; case 14: UpperTrunkShare = v; break;
+                default: MiddleTrunkShare = v; break;
+            }
+        }
+
+        public bool IsValid()
+        {
+            for (int i = 0; i < Keys.Length; ++i)
+            {
+                float v = Get(i);
+                if (float.IsNaN(v) || float.IsInfinity(v) || v < 0f || v > 1f)
+                    return false;
+            }
+            bool positive = AnkleHeight > 0f && ShoulderWidth > 0f && HipWidth > 0f && UpperArmLength > 0f
+                            && ForearmLength > 0f && HandLength > 0f && FootLength > 0f;
+            bool ordered = AnkleHeight < KneeHeight && KneeHeight < HipHeight && HipHeight < ShoulderHeight
+                           && ShoulderHeight <= NeckHeight && NeckHeight < ChinHeight && ChinHeight < EyeHeight;
+            return positive && ordered && UpperTrunkShare + MiddleTrunkShare < 1f;
+        }
     }
 
     public sealed class LeaveMessage : ClientMessage

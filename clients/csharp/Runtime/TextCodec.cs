@@ -271,7 +271,27 @@ namespace Embody.Client
             }
             if ((e = GetOptionalNumber(j, "mass_kg", Wire.MinMassKg, Wire.MaxMassKg, out m.MassKg)) != DecodeError.None)
                 return e;
-            return GetOptionalNumber(j, "height_m", Wire.MinHeightM, Wire.MaxHeightM, out m.HeightM);
+            if ((e = GetOptionalNumber(j, "height_m", Wire.MinHeightM, Wire.MaxHeightM, out m.HeightM)) != DecodeError.None)
+                return e;
+            JsonValue p = j.Get("proportions");
+            if (Absent(p))
+                return DecodeError.None;
+            if (p.Kind != JsonKind.Object)
+                return DecodeError.WrongFieldType;
+            var proportions = new Proportions();
+            for (int i = 0; i < Proportions.Keys.Length; ++i)
+            {
+                double v;
+                if ((e = GetNumber(p, Proportions.Keys[i], out v)) != DecodeError.None)
+                    return e;
+                if (v < 0.0 || v > 1.0)
+                    return DecodeError.OutOfRange;
+                proportions.Set(i, (float)v);
+            }
+            if (!proportions.IsValid())
+                return DecodeError.OutOfRange;
+            m.Proportions = proportions;
+            return DecodeError.None;
         }
 
         private static DecodeError ReadPose(JsonValue j, out ClientMessage message)
@@ -494,6 +514,13 @@ namespace Embody.Client
                     w.Key("mass_kg").Number(calibrate.MassKg.Value);
                 if (calibrate.HeightM.HasValue)
                     w.Key("height_m").Number(calibrate.HeightM.Value);
+                if (calibrate.Proportions != null)
+                {
+                    w.Key("proportions").BeginObject();
+                    for (int i = 0; i < Proportions.Keys.Length; ++i)
+                        w.Key(Proportions.Keys[i]).Number(calibrate.Proportions.Get(i));
+                    w.EndObject();
+                }
             }
             var pose = message as PoseMessage;
             if (pose != null)

@@ -148,6 +148,27 @@ def _join(o: dict) -> dict:
     return m
 
 
+# The calibrate's proportions (fractions of the avatar's stature, docs/protocol.md §3), in
+# canonical order.
+PROPORTION_FIELDS = (
+    "eye_height", "chin_height", "neck_height", "shoulder_height", "hip_height", "knee_height",
+    "ankle_height", "shoulder_width", "hip_width", "upper_arm_length", "forearm_length",
+    "hand_length", "foot_length", "eye_forward", "upper_trunk_share", "middle_trunk_share",
+)
+
+
+def valid_proportions(p: dict) -> bool:
+    """The protocol's rule: every field in [0, 1], positive lengths, heights in order."""
+    if any(not math.isfinite(p[k]) or p[k] < 0 or p[k] > 1 for k in PROPORTION_FIELDS):
+        return False
+    positive = all(p[k] > 0 for k in ("ankle_height", "shoulder_width", "hip_width",
+                                       "upper_arm_length", "forearm_length", "hand_length",
+                                       "foot_length"))
+    ordered = (p["ankle_height"] < p["knee_height"] < p["hip_height"] < p["shoulder_height"]
+               <= p["neck_height"] < p["chin_height"] < p["eye_height"])
+    return positive and ordered and p["upper_trunk_share"] + p["middle_trunk_share"] < 1
+
+
 def _calibrate(o: dict) -> dict:
     m: dict[str, Any] = {"type": "calibrate"}
     if not _absent(o, "sex"):
@@ -156,6 +177,19 @@ def _calibrate(o: dict) -> dict:
         v = _opt_number(o, key, lo, hi)
         if v is not None:
             m[key] = v
+    if not _absent(o, "proportions"):
+        p = o["proportions"]
+        if not isinstance(p, dict):
+            raise DecodeError("wrong_field_type")
+        out = {}
+        for key in PROPORTION_FIELDS:
+            v = _num(p, key)
+            if v < 0 or v > 1:
+                raise DecodeError("out_of_range")
+            out[key] = v
+        if not valid_proportions(out):
+            raise DecodeError("out_of_range")
+        m["proportions"] = out
     return m
 
 

@@ -8,6 +8,7 @@ import { ScriptedPoseSource, WebXRPoseSource, type PoseSource } from './pose/sou
 import type { AvatarMeta, BodyState, Profile, Sex, TrackedPose } from './body/types';
 import { J } from './body/joints';
 import { MAX_AVATAR_BYTES } from './proto/wire';
+import type { Proportions } from './proto';
 import {
   DEFAULT_AVATAR, MAX_VRM_BYTES, avatarUrl, disposeVrm, fetchVrmBytes, parseVrm, tintMannequin,
 } from './scene/vrm_loader';
@@ -146,6 +147,8 @@ function sharedAvatar(): string | undefined {
   return v && !ownModel.key.startsWith('file:') && ownModel !== defaultModel && new TextEncoder().encode(ownModel.key).length <= MAX_AVATAR_BYTES ? ownModel.key : undefined;
 }
 const skinKeys = new Map<number, string>(); // the model each view was given or is loading
+let ownProportions: Proportions | null = null; // of the own body's model, once loaded
+let calibrationsSent = 0;
 
 function modelFor(meta: AvatarMeta): ModelChoice {
   return meta.id === client.selfId ? ownModel : urlModel(meta.avatar);
@@ -162,7 +165,16 @@ function skinView(view: AvatarView, choice: ModelChoice = modelFor(view.meta)): 
     }
     if (choice.mannequin) tintMannequin(vrm, colorFor(id, id === client.selfId));
     view.setSkin(vrm);
-    if (id === client.selfId) ui.avatarNote.textContent = choice.mannequin ? '' : 'Your avatar is loaded.';
+    if (id === client.selfId) {
+      ui.avatarNote.textContent = choice.mannequin ? '' : 'Your avatar is loaded.';
+      ownProportions = view.modelProportions();
+      // The solver fits the body to the model the user wears (its proportions, protocol.md §3);
+      // a spectator has no body to fit.
+      if (ownProportions && client.joined && (!ui.spectate.checked || xrSource)) {
+        client.calibrate({}, ownProportions);
+        calibrationsSent++;
+      }
+    }
   }).catch((e: unknown) => {
     console.warn(`avatar model for #${id} (${choice.key}):`, e);
     if (id === client.selfId) ui.avatarNote.textContent = `Could not load the avatar: ${e instanceof Error ? e.message : String(e)}`;
@@ -311,7 +323,8 @@ ui.form.addEventListener('submit', (e) => {
 ui.leave.addEventListener('click', () => client.leave());
 ui.calibrate.addEventListener('click', () => {
   const p = profile();
-  client.calibrate(p.heightM === undefined ? { sex: p.sex, massKg: p.massKg } : p);
+  client.calibrate(p.heightM === undefined ? { sex: p.sex, massKg: p.massKg } : p, ownProportions ?? undefined);
+  calibrationsSent++;
 });
 ui.mirror.addEventListener('change', () => world.setMirror(ui.mirror.checked));
 ui.labels.addEventListener('change', () => views.forEach((v) => v.setLabel(ui.labels.checked)));
@@ -389,6 +402,7 @@ window.__embody = {
     ownBodyFrames,
     lastAckSeq: client.lastFrame?.bodies.find((b) => b.id === client.selfId)?.lastSeq ?? 0,
     posesSent,
+    calibrationsSent,
     poseSource: poseSource?.kind ?? null,
     renderFps,
     stats: { ...client.stats },

@@ -3,6 +3,7 @@
 import { JitterBuffer } from '../body/interp';
 import type { AvatarMeta, BodyFrame, BodyState, Profile, TrackedPose } from '../body/types';
 import * as wire from './wire';
+import type { Proportions } from '../proto';
 
 export type ConnectionState = 'idle' | 'connecting' | 'joining' | 'joined' | 'reconnecting' | 'closed' | 'error';
 
@@ -206,8 +207,9 @@ export class EmbodyClient {
     return true;
   }
 
-  calibrate(profile: Partial<Profile>): void {
-    this.sendText(wire.encodeCalibrate(profile));
+  /** Re-measures the user; `proportions`: those of the model the user wears (kept by the server). */
+  calibrate(profile: Partial<Profile>, proportions?: Proportions): void {
+    this.sendText(wire.encodeCalibrate(profile, proportions));
   }
 
   private sendText(text: string): void {

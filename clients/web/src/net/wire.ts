@@ -41,11 +41,17 @@ export function encodeLeave(): string {
   return proto.encodeText({ type: 'leave' });
 }
 
-export function encodeCalibrate(p: Partial<Profile>): string {
+/** A calibrate: profile fields to replace, and the proportions of the model the user wears. */
+export function encodeCalibrate(p: Partial<Profile>, proportions?: proto.Proportions): string {
   const m: proto.CalibrateMessage = { type: 'calibrate' };
   if (p.sex) m.sex = p.sex;
   if (p.massKg !== undefined) m.mass_kg = p.massKg;
   if (p.heightM !== undefined) m.height_m = p.heightM;
+  if (proportions) {
+    const ordered = {} as proto.Proportions; // canonical key order, whatever the caller's was
+    for (const k of proto.PROPORTION_FIELDS) ordered[k] = proportions[k];
+    m.proportions = ordered;
+  }
   return proto.encodeText(m);
 }
 

@@ -20,7 +20,22 @@ export interface JoinMessage {
   type: 'join'; version: number; room: string; name: string; token?: string;
   profile: BodyProfile; avatar?: string;
 }
-export interface CalibrateMessage { type: 'calibrate'; sex?: Sex; mass_kg?: number; height_m?: number }
+/** The proportions of the humanoid the user wears, fractions of its stature (protocol.md §3). */
+export interface Proportions {
+  eye_height: number; chin_height: number; neck_height: number; shoulder_height: number;
+  hip_height: number; knee_height: number; ankle_height: number; shoulder_width: number;
+  hip_width: number; upper_arm_length: number; forearm_length: number; hand_length: number;
+  foot_length: number; eye_forward: number; upper_trunk_share: number; middle_trunk_share: number;
+}
+/** Every key of Proportions, in canonical (wire) order. */
+export const PROPORTION_FIELDS = [
+  'eye_height', 'chin_height', 'neck_height', 'shoulder_height', 'hip_height', 'knee_height',
+  'ankle_height', 'shoulder_width', 'hip_width', 'upper_arm_length', 'forearm_length', 'hand_length',
+  'foot_length', 'eye_forward', 'upper_trunk_share', 'middle_trunk_share',
+] as const satisfies readonly (keyof Proportions)[];
+export interface CalibrateMessage {
+  type: 'calibrate'; sex?: Sex; mass_kg?: number; height_m?: number; proportions?: Proportions;
+}
 export interface LeaveMessage { type: 'leave' }
 export interface PingMessage { type: 'ping'; t: number }
 export type ClientMessage = JoinMessage | CalibrateMessage | LeaveMessage | PoseMessage | PingMessage;
@@ -176,7 +191,30 @@ function calibrate(o: Obj): CalibrateMessage {
   if (mass !== undefined) m.mass_kg = mass;
   const h = optNumber(o, 'height_m', MIN_HEIGHT_M, MAX_HEIGHT_M);
   if (h !== undefined) m.height_m = h;
+  if (!absent(o, 'proportions')) {
+    const p = o.proportions;
+    if (!isObject(p)) return refuse('wrong_field_type');
+    const out = {} as Proportions;
+    for (const k of PROPORTION_FIELDS) {
+      const v = num(p, k);
+      if (v < 0 || v > 1) refuse('out_of_range');
+      out[k] = v;
+    }
+    if (!validProportions(out)) refuse('out_of_range');
+    m.proportions = out;
+  }
   return m;
+}
+
+/** The protocol's rule for proportions (§3): all in [0, 1], positive lengths, heights in order. */
+export function validProportions(p: Proportions): boolean {
+  for (const k of PROPORTION_FIELDS) if (!Number.isFinite(p[k]) || p[k] < 0 || p[k] > 1) return false;
+  const positive = p.ankle_height > 0 && p.shoulder_width > 0 && p.hip_width > 0
+    && p.upper_arm_length > 0 && p.forearm_length > 0 && p.hand_length > 0 && p.foot_length > 0;
+  const ordered = p.ankle_height < p.knee_height && p.knee_height < p.hip_height
+    && p.hip_height < p.shoulder_height && p.shoulder_height <= p.neck_height
+    && p.neck_height < p.chin_height && p.chin_height < p.eye_height;
+  return positive && ordered && p.upper_trunk_share + p.middle_trunk_share < 1;
 }
 
 function pose(o: Obj): PoseMessage {

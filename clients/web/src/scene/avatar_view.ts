@@ -14,6 +14,7 @@ import { estimateCom, estimateCop } from '../body/balance';
 import type { VRM } from '@pixiv/three-vrm';
 import { VrmRig } from './vrm_rig';
 import { disposeVrm } from './vrm_loader';
+import { measureProportions, type Proportions } from './vrm_proportions';
 import type { AvatarMeta, BodyState, DevicePose, Vec3 } from '../body/types';
 
 const UP = new Vector3(0, 1, 0);
@@ -176,6 +177,11 @@ export class AvatarView {
       if (this.lastBody) this.update(this.lastBody);
     }
     this.showChosenFigure();
+  }
+
+  /** The proportions of this body's VRM model (null: none set, or not measurable). */
+  modelProportions(): Proportions | null {
+    return this.skin ? measureProportions(this.skin) : null;
   }
 
   /** The VRM model of this body, when one is set. */

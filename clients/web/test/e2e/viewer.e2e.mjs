@@ -172,6 +172,7 @@ try {
   await headset.waitForTimeout(500);
   const hs2 = await state(headset);
   check(hs2.lastAckSeq > seqA, 'its last_seq keeps advancing', `${seqA} → ${hs2.lastAckSeq}`);
+  check(hs2.calibrationsSent >= 1, 'it sent its model\'s proportions in a calibrate', `${hs2.calibrationsSent} calibrate(s) sent`);
   const mine = (await headset.evaluate(() => window.__embody.bodies())).find((b) => b.name === 'e2e-headset');
   if (check(!!mine, 'its body is drawn on its own page')) {
     const head = mine.joints[5], hips = mine.joints[0];

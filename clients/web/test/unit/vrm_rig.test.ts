@@ -2,13 +2,15 @@
 // (clients/web/tools/make_mannequin.py): after posing, every segment of the skinned model points
 // where the wire skeleton's does, although the test skeleton's proportions and rest directions
 // differ from the model's, and the hips stand on the frame's root.
-import { describe, expect, it } from 'vitest';
+import { describe, expect, it, vi } from 'vitest';
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { Group, Quaternion, Vector3 } from 'three';
 import type { VRM } from '@pixiv/three-vrm';
 import { parseVrm } from '../../src/scene/vrm_loader';
 import { VrmRig } from '../../src/scene/vrm_rig';
+import { DEFAULT_PROPORTIONS, measureProportions, type Proportions } from '../../src/scene/vrm_proportions';
+import { validProportions } from '../../src/proto';
 import { J, JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS } from '../../src/body/joints';
 import { makeWorldPose, solveWorldPose } from '../../src/body/skeleton';
 import type { BodyState, Quat, Vec3 } from '../../src/body/types';
@@ -18,6 +20,9 @@ const file = (rel: string) => {
   const b = readFileSync(fileURLToPath(new URL(rel, import.meta.url)));
   return b.buffer.slice(b.byteOffset, b.byteOffset + b.byteLength) as ArrayBuffer;
 };
+// Parsing a model takes a few hundred ms, far more on a loaded machine.
+vi.setConfig({ testTimeout: 30_000 });
+
 const MODELS = {
   'VRM 1.0': '../../public/avatars/mannequin.vrm',
   'VRM 0.x': '../fixtures/mannequin-vrm0.vrm',
@@ -97,5 +102,32 @@ describe.each(Object.entries(MODELS))('the mannequin as %s', (_, path) => {
     for (const f of [J.leftFoot, J.rightFoot]) expect(rawWorld(vrm, f).y).toBeCloseTo(0.039 * 1.7 * rig.scale, 3);
     expect(rawWorld(vrm, J.leftToes).z).toBeLessThan(rawWorld(vrm, J.leftFoot).z);
     expect(rawWorld(vrm, J.leftHand).x).toBeLessThan(-0.5); // its left is −X once turned
+  });
+});
+
+describe.each(Object.entries(MODELS))('the proportions of the mannequin as %s', (_, path) => {
+  it('are the default humanoid it was built from (tools/make_mannequin.py)', async () => {
+    const { rig } = await load(path);
+    const p = measureProportions(rig);
+    expect(p).not.toBeNull();
+    for (const [k, v] of Object.entries(DEFAULT_PROPORTIONS)) {
+      expect(p![k as keyof Proportions], k).toBeCloseTo(v, 3);
+    }
+  });
+
+  it('follow the model: a longer forearm gives a larger fraction; disordered heights are invalid', async () => {
+    const { rig } = await load(path);
+    const base = measureProportions(rig)!;
+    // The same model with its left hand 5 cm further out (a forearm 5 cm longer).
+    const longerArm = {
+      vrm: rig.vrm,
+      restPosition: (j: number) => {
+        const p = rig.restPosition(j);
+        return p && j === J.leftHand ? p.clone().add(new Vector3(0.05, 0, 0)) : p;
+      },
+    } as unknown as VrmRig;
+    const longer = measureProportions(longerArm)!;
+    expect(longer.forearm_length - base.forearm_length).toBeCloseTo(0.05 / 1.7, 3);
+    expect(validProportions({ ...base, knee_height: base.hip_height + 0.01 })).toBe(false);
   });
 });

@@ -17,6 +17,24 @@ describe('wire adapter', () => {
     expect(h.ok && h.value.type === 'join' && h.value.profile.height_m).toBe(1.8);
   });
 
+  it('encodes the avatar of a join and the proportions of a calibrate so the codec decodes them back', () => {
+    const j = proto.decodeClientText(wire.encodeJoin({ room: 'r', name: 'n', profile: { sex: 'male', massKg: 80 }, avatar: 'https://x.example/a.vrm' }));
+    expect(j.ok && j.value.type === 'join' && j.value.avatar).toBe('https://x.example/a.vrm');
+    // Keys in any order go out in the canonical one.
+    const p: proto.Proportions = {
+      middle_trunk_share: 0.35, upper_trunk_share: 0.4, eye_forward: 0.05, foot_length: 0.15,
+      hand_length: 0.11, forearm_length: 0.15, upper_arm_length: 0.19, hip_width: 0.2,
+      shoulder_width: 0.25, ankle_height: 0.04, knee_height: 0.28, hip_height: 0.52,
+      shoulder_height: 0.815, neck_height: 0.82, chin_height: 0.865, eye_height: 0.93,
+    };
+    const text = wire.encodeCalibrate({}, p);
+    expect(Object.keys(JSON.parse(text).proportions)).toEqual([...proto.PROPORTION_FIELDS]);
+    const c = proto.decodeClientText(text);
+    expect(c.ok && c.value.type === 'calibrate' && c.value.proportions).toEqual(p);
+    const bad = proto.decodeClientText(wire.encodeCalibrate({}, { ...p, knee_height: 0.6 }));
+    expect(bad.ok ? 'decoded' : bad.error).toBe('out_of_range');
+  });
+
   it('encodes a scripted pose as the 100-byte binary pose with all three devices valid', () => {
     const pose = new ScriptedPoseSource().poseAt(1.5, 12.25);
     const bytes = wire.encodePose(42, pose)!;

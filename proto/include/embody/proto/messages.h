@@ -64,12 +64,41 @@ struct JoinMessage {
   friend bool operator==(const JoinMessage&, const JoinMessage&) = default;
 };
 
+// The proportions of the humanoid a user wears (e.g. measured from their VRM model), each a
+// fraction of that humanoid's stature; JSON "proportions" of a calibrate, every field required.
+// Valid (else kOutOfRange): every field finite in [0, 1]; ankle_height, the widths and the lengths
+// > 0; heights in order ankle < knee < hip < shoulder <= neck < chin < eye; the two trunk shares
+// sum to less than 1. docs/protocol.md §3 "The avatar's proportions" gives each field's landmark.
+struct Proportions {
+  float eye_height = 0.f;       // the eyes (where the HMD sits)
+  float chin_height = 0.f;      // the head joint
+  float neck_height = 0.f;      // the neck joint
+  float shoulder_height = 0.f;  // the upper arm joints
+  float hip_height = 0.f;       // the hip (upper leg) joints
+  float knee_height = 0.f;
+  float ankle_height = 0.f;
+  float shoulder_width = 0.f;  // between the upper arm joints
+  float hip_width = 0.f;       // the hip joints are a quarter of it either side of the middle
+  float upper_arm_length = 0.f;
+  float forearm_length = 0.f;
+  float hand_length = 0.f;
+  float foot_length = 0.f;         // the toes joint is 0.55 of it in front of the ankle
+  float eye_forward = 0.f;         // the eyes in front of the head joint (may be 0)
+  float upper_trunk_share = 0.f;   // of hip joints to neck: chest to neck (may be 0)
+  float middle_trunk_share = 0.f;  // spine to chest (may be 0)
+  friend bool operator==(const Proportions&, const Proportions&) = default;
+};
+
+// True when `p` is valid as described above (the decoders' check, shared by the server).
+bool valid(const Proportions& p);
+
 // Re-measure the user: the server takes height from the current HMD pose unless height_m is given.
-// Any field given replaces the profile's.
+// Any field given replaces the profile's; proportions, once given, stay until the next ones.
 struct CalibrateMessage {
   std::optional<Sex> sex;
   std::optional<float> mass_kg;
   std::optional<float> height_m;
+  std::optional<Proportions> proportions = std::nullopt;
   friend bool operator==(const CalibrateMessage&, const CalibrateMessage&) = default;
 };
 
