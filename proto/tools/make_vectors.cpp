@@ -369,6 +369,28 @@ void client_text_vectors() {
   add("calibrate_height", "client_text", encoded_text(cal), "none", "calibrate with a height");
   add("calibrate_empty", "client_text", text_bytes(R"({"type":"calibrate"})"), "none",
       "calibrate: take the height from the HMD");
+  CalibrateMessage shaped;
+  shaped.proportions = Proportions{0.93f, 0.865f, 0.82f, 0.815f, 0.52f, 0.28f, 0.04f, 0.25f,
+                                   0.2f,  0.19f,  0.15f, 0.11f,  0.15f, 0.05f, 0.4f,  0.35f};
+  add("calibrate_with_proportions", "client_text", encoded_text(shaped), "none",
+      "the proportions of the humanoid the user wears (fractions of its stature)");
+  std::string text = to_text(shaped);
+  auto with_field = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    t.replace(t.find(from), from.size(), to);
+    return text_bytes(t);
+  };
+  add("calibrate_proportions_disordered", "client_text",
+      with_field("\"knee_height\":0.28", "\"knee_height\":0.6"), "out_of_range",
+      "knees above the hips");
+  add("calibrate_proportions_above_one", "client_text",
+      with_field("\"shoulder_width\":0.25", "\"shoulder_width\":1.5"), "out_of_range",
+      "a width of 1.5 statures");
+  add("calibrate_proportions_missing_field", "client_text", with_field("\"hand_length\":0.11,", ""),
+      "missing_field", "no hand_length");
+  add("calibrate_proportions_not_object", "client_text",
+      text_bytes(R"({"type":"calibrate","proportions":[0.93,0.865]})"), "wrong_field_type",
+      "proportions as an array");
   add("leave", "client_text", encoded_text(LeaveMessage{}), "none", "leave");
   add("ping", "client_text", encoded_text(PingMessage{12.75}), "none", "ping with client time");
   add("pose_json_all_devices", "client_text", encoded_text(sample_pose()), "none",
@@ -402,6 +424,24 @@ void client_text_vectors() {
   add("join_bad_sex", "client_text",
       join_with(R"("version":1,"room":"lobby","name":"A","profile":{"sex":"x","mass_kg":60})"),
       "out_of_range", "sex neither female nor male");
+  JoinMessage with_avatar;
+  with_avatar.room = "lobby";
+  with_avatar.name = "Ana";
+  with_avatar.profile = {Sex::kFemale, 62.5f, std::nullopt};
+  with_avatar.avatar = "https://models.example/ana.vrm";
+  add("join_with_avatar", "client_text", encoded_text(with_avatar), "none",
+      "the optional avatar: the model the user shows, a URL (display only)");
+  const std::string join_head = R"("version":1,"room":"lobby","name":"A",)" + profile;
+  add("join_avatar_too_long", "client_text",
+      join_with(join_head + R"(,"avatar":")" + std::string(kMaxAvatarBytes + 1, 'a') + "\""),
+      "out_of_range", "an avatar of 257 bytes");
+  add("join_avatar_control_character", "client_text",
+      join_with(join_head + R"(,"avatar":"mannequin\n")"), "out_of_range",
+      "an avatar with a newline (control characters are refused)");
+  add("join_avatar_empty", "client_text", join_with(join_head + R"(,"avatar":"")"), "out_of_range",
+      "an empty avatar (absent or null means none)");
+  add("join_avatar_not_string", "client_text", join_with(join_head + R"(,"avatar":{"url":"x"})"),
+      "wrong_field_type", "an avatar that is an object, not a string");
   add("not_json", "client_text", text_bytes("{\"type\":\"join\""), "bad_json", "cut-off JSON");
   add("json_array", "client_text", text_bytes("[1,2]"), "bad_json", "JSON, but not an object");
   add("invalid_utf8", "client_text", text_bytes("{\"type\":\"ping\",\"t\":1,\"x\":\"\xff\"}"),
@@ -460,6 +500,10 @@ void server_text_vectors() {
     far.replace(far.find("\"eyes\":[0,"), 10, "\"eyes\":[9,");
     add("avatar_joined_eyes_out_of_range", "server_text", text_bytes(far), "out_of_range",
         "eyes 9 m from the head joint");
+    AvatarInfo shown = sample_avatar(13, "Ed", Sex::kMale, 70.f, 1.75f);
+    shown.avatar = "mannequin";
+    add("avatar_joined_with_avatar", "server_text", encoded_text(AvatarJoinedMessage{shown}),
+        "none", "the avatar its join named, relayed: here the bundled model's name");
   }
   add("avatar_left", "server_text", encoded_text(AvatarLeftMessage{9}), "none", "9 leaves");
   add("error_bad_pose", "server_text",

@@ -252,6 +252,8 @@ namespace Embody.Client
                 if (Encoding.UTF8.GetByteCount(m.Token) > Wire.MaxTokenBytes)
                     return DecodeError.OutOfRange;
             }
+            if ((e = ReadOptionalAvatar(j, out m.Avatar)) != DecodeError.None)
+                return e;
             return ReadProfile(j, out m.Profile);
         }
 
@@ -269,7 +271,27 @@ namespace Embody.Client
             }
             if ((e = GetOptionalNumber(j, "mass_kg", Wire.MinMassKg, Wire.MaxMassKg, out m.MassKg)) != DecodeError.None)
                 return e;
-            return GetOptionalNumber(j, "height_m", Wire.MinHeightM, Wire.MaxHeightM, out m.HeightM);
+            if ((e = GetOptionalNumber(j, "height_m", Wire.MinHeightM, Wire.MaxHeightM, out m.HeightM)) != DecodeError.None)
+                return e;
+            JsonValue p = j.Get("proportions");
+            if (Absent(p))
+                return DecodeError.None;
+            if (p.Kind != JsonKind.Object)
+                return DecodeError.WrongFieldType;
+            var proportions = new Proportions();
+            for (int i = 0; i < Proportions.Keys.Length; ++i)
+            {
+                double v;
+                if ((e = GetNumber(p, Proportions.Keys[i], out v)) != DecodeError.None)
+                    return e;
+                if (v < 0.0 || v > 1.0)
+                    return DecodeError.OutOfRange;
+                proportions.Set(i, (float)v);
+            }
+            if (!proportions.IsValid())
+                return DecodeError.OutOfRange;
+            m.Proportions = proportions;
+            return DecodeError.None;
         }
 
         private static DecodeError ReadPose(JsonValue j, out ClientMessage message)
@@ -358,6 +380,29 @@ namespace Embody.Client
                     return e;
                 avatar.Eyes = eyes;
             }
+            return ReadOptionalAvatar(a, out avatar.Avatar);
+        }
+
+        // The optional "avatar" (absent or null: none): 1 to Wire.MaxAvatarBytes UTF-8 bytes, no
+        // control characters (C0 or DEL).
+        private static DecodeError ReadOptionalAvatar(JsonValue obj, out string avatar)
+        {
+            avatar = null;
+            if (Absent(obj.Get("avatar")))
+                return DecodeError.None;
+            string value;
+            DecodeError e = GetString(obj, "avatar", out value);
+            if (e != DecodeError.None)
+                return e;
+            int bytes = Encoding.UTF8.GetByteCount(value);
+            if (bytes == 0 || bytes > Wire.MaxAvatarBytes)
+                return DecodeError.OutOfRange;
+            foreach (char c in value)
+            {
+                if (c < 0x20 || c == 0x7F)
+                    return DecodeError.OutOfRange;
+            }
+            avatar = value;
             return DecodeError.None;
         }
 
@@ -457,6 +502,8 @@ namespace Embody.Client
                 if (join.Token != null)
                     w.Key("token").String(join.Token);
                 WriteProfile(w.Key("profile"), join.Profile);
+                if (join.Avatar != null)
+                    w.Key("avatar").String(join.Avatar);
             }
             var calibrate = message as CalibrateMessage;
             if (calibrate != null)
@@ -467,6 +514,13 @@ namespace Embody.Client
                     w.Key("mass_kg").Number(calibrate.MassKg.Value);
                 if (calibrate.HeightM.HasValue)
                     w.Key("height_m").Number(calibrate.HeightM.Value);
+                if (calibrate.Proportions != null)
+                {
+                    w.Key("proportions").BeginObject();
+                    for (int i = 0; i < Proportions.Keys.Length; ++i)
+                        w.Key(Proportions.Keys[i]).Number(calibrate.Proportions.Get(i));
+                    w.EndObject();
+                }
             }
             var pose = message as PoseMessage;
             if (pose != null)
@@ -539,6 +593,8 @@ namespace Embody.Client
             w.EndArray();
             if (a.Eyes.HasValue)
                 w.Key("eyes").Vec3(a.Eyes.Value);
+            if (a.Avatar != null)
+                w.Key("avatar").String(a.Avatar);
             w.EndObject();
         }
     }

@@ -3,6 +3,7 @@
 import { JitterBuffer } from '../body/interp';
 import type { AvatarMeta, BodyFrame, BodyState, Profile, TrackedPose } from '../body/types';
 import * as wire from './wire';
+import type { Proportions } from '../proto';
 
 export type ConnectionState = 'idle' | 'connecting' | 'joining' | 'joined' | 'reconnecting' | 'closed' | 'error';
 
@@ -11,6 +12,8 @@ export interface JoinParams {
   name: string;
   profile: Profile;
   token?: string;
+  /** The avatar model others should draw for this user (a URL or a model's name), display only. */
+  avatar?: string;
 }
 
 export interface ClientStats {
@@ -214,8 +217,9 @@ export class EmbodyClient {
     return true;
   }
 
-  calibrate(profile: Partial<Profile>): void {
-    this.sendText(wire.encodeCalibrate(profile));
+  /** Re-measures the user; `proportions`: those of the model the user wears (kept by the server). */
+  calibrate(profile: Partial<Profile>, proportions?: Proportions): void {
+    this.sendText(wire.encodeCalibrate(profile, proportions));
   }
 
   private sendText(text: string): void {

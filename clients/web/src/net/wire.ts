@@ -26,11 +26,12 @@ function toMeta(a: proto.AvatarInfo): AvatarMeta {
   if (a.profile.height_m !== undefined) profile.heightM = a.profile.height_m;
   const meta: AvatarMeta = { id: a.id, name: a.name, profile, restOffsets: a.skeleton.map((b) => [...b.offset] as Vec3) };
   if (a.eyes) meta.eyes = [...a.eyes] as Vec3;
+  if (a.avatar !== undefined) meta.avatar = a.avatar;
   return meta;
 }
 
-export function encodeJoin(j: { room: string; name: string; profile: Profile; token?: string }): string {
-  return proto.encodeText(proto.makeJoin(j.room, j.name, toProfile(j.profile), j.token));
+export function encodeJoin(j: { room: string; name: string; profile: Profile; token?: string; avatar?: string }): string {
+  return proto.encodeText(proto.makeJoin(j.room, j.name, toProfile(j.profile), j.token, j.avatar));
 }
 
 export function encodePing(clientTimeS: number): string {
@@ -41,11 +42,17 @@ export function encodeLeave(): string {
   return proto.encodeText({ type: 'leave' });
 }
 
-export function encodeCalibrate(p: Partial<Profile>): string {
+/** A calibrate: profile fields to replace, and the proportions of the model the user wears. */
+export function encodeCalibrate(p: Partial<Profile>, proportions?: proto.Proportions): string {
   const m: proto.CalibrateMessage = { type: 'calibrate' };
   if (p.sex) m.sex = p.sex;
   if (p.massKg !== undefined) m.mass_kg = p.massKg;
   if (p.heightM !== undefined) m.height_m = p.heightM;
+  if (proportions) {
+    const ordered = {} as proto.Proportions; // canonical key order, whatever the caller's was
+    for (const k of proto.PROPORTION_FIELDS) ordered[k] = proportions[k];
+    m.proportions = ordered;
+  }
   return proto.encodeText(m);
 }
 

@@ -5,7 +5,7 @@ import type { PoseMessage, Quat, Vec3 } from './binary';
 import { isIdentifier } from './token';
 import {
   CLIENT_TEXT_TYPES, DEVICE_NAMES, ERROR_CODES, JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS,
-  MAX_AVATARS_PER_FRAME, MAX_CLIENT_MESSAGE_BYTES, MAX_ERROR_MESSAGE_BYTES, MAX_HEIGHT_M,
+  MAX_AVATAR_BYTES, MAX_AVATARS_PER_FRAME, MAX_CLIENT_MESSAGE_BYTES, MAX_ERROR_MESSAGE_BYTES, MAX_HEIGHT_M,
   MAX_MASS_KG, MAX_NAME_BYTES,
   MAX_POSITION_ABS_M, MAX_REST_OFFSET_ABS_M, MAX_SERVER_MESSAGE_BYTES, MAX_TICK_RATE_HZ,
   MAX_TOKEN_BYTES, MIN_HEIGHT_M, MIN_MASS_KG, MIN_TICK_RATE_HZ, PROTOCOL_VERSION,
@@ -15,23 +15,41 @@ import {
 
 export type Sex = (typeof SEXES)[number];
 export interface BodyProfile { sex: Sex; mass_kg: number; height_m?: number }
+/** `avatar`: the model the user shows (a URL or a model's name), display only; optional. */
 export interface JoinMessage {
   type: 'join'; version: number; room: string; name: string; token?: string;
-  profile: BodyProfile;
+  profile: BodyProfile; avatar?: string;
 }
-export interface CalibrateMessage { type: 'calibrate'; sex?: Sex; mass_kg?: number; height_m?: number }
+/** The proportions of the humanoid the user wears, fractions of its stature (protocol.md §3). */
+export interface Proportions {
+  eye_height: number; chin_height: number; neck_height: number; shoulder_height: number;
+  hip_height: number; knee_height: number; ankle_height: number; shoulder_width: number;
+  hip_width: number; upper_arm_length: number; forearm_length: number; hand_length: number;
+  foot_length: number; eye_forward: number; upper_trunk_share: number; middle_trunk_share: number;
+}
+/** Every key of Proportions, in canonical (wire) order. */
+export const PROPORTION_FIELDS = [
+  'eye_height', 'chin_height', 'neck_height', 'shoulder_height', 'hip_height', 'knee_height',
+  'ankle_height', 'shoulder_width', 'hip_width', 'upper_arm_length', 'forearm_length', 'hand_length',
+  'foot_length', 'eye_forward', 'upper_trunk_share', 'middle_trunk_share',
+] as const satisfies readonly (keyof Proportions)[];
+export interface CalibrateMessage {
+  type: 'calibrate'; sex?: Sex; mass_kg?: number; height_m?: number; proportions?: Proportions;
+}
 export interface LeaveMessage { type: 'leave' }
 export interface PingMessage { type: 'ping'; t: number }
 export type ClientMessage = JoinMessage | CalibrateMessage | LeaveMessage | PoseMessage | PingMessage;
 
 export interface Bone { name: string; parent: number; offset: Vec3 }
-/** `eyes`: the headset's point relative to the head joint, in the head's frame (m); optional. */
+/** `eyes`: the headset's point relative to the head joint, in the head's frame (m); optional.
+ *  `avatar`: the model its join named, relayed; optional. */
 export interface AvatarInfo {
   id: number;
   name: string;
   profile: BodyProfile;
   skeleton: Bone[];
   eyes?: Vec3;
+  avatar?: string;
 }
 export interface WelcomeMessage {
   type: 'welcome'; version: number; avatar_id: number; room: string; tick_rate_hz: number;
@@ -124,6 +142,16 @@ function sex(s: string): Sex {
 }
 
 const validName = (s: string) => s.length > 0 && utf8Length(s) <= MAX_NAME_BYTES;
+// 1–MAX_AVATAR_BYTES UTF-8 bytes, no control characters (C0 or DEL).
+const validAvatar = (s: string) => s.length > 0 && utf8Length(s) <= MAX_AVATAR_BYTES && !/[\u0000-\u001f\u007f]/.test(s);
+
+/** The optional `avatar` (absent or null: none). */
+function optAvatar(o: Obj): string | undefined {
+  if (absent(o, 'avatar')) return undefined;
+  const a = str(o, 'avatar');
+  if (!validAvatar(a)) refuse('out_of_range');
+  return a;
+}
 
 function profile(o: Obj): BodyProfile {
   if (!present(o, 'profile')) refuse('missing_field');
@@ -148,8 +176,12 @@ function join(o: Obj): JoinMessage {
     token = str(o, 'token');
     if (utf8Length(token) > MAX_TOKEN_BYTES) refuse('out_of_range');
   }
+  const av = optAvatar(o);
   const prof = profile(o);
-  return { type: 'join', version, room, name, ...(token !== undefined ? { token } : {}), profile: prof };
+  return {
+    type: 'join', version, room, name, ...(token !== undefined ? { token } : {}), profile: prof,
+    ...(av !== undefined ? { avatar: av } : {}),
+  };
 }
 
 function calibrate(o: Obj): CalibrateMessage {
@@ -159,7 +191,30 @@ function calibrate(o: Obj): CalibrateMessage {
   if (mass !== undefined) m.mass_kg = mass;
   const h = optNumber(o, 'height_m', MIN_HEIGHT_M, MAX_HEIGHT_M);
   if (h !== undefined) m.height_m = h;
+  if (!absent(o, 'proportions')) {
+    const p = o.proportions;
+    if (!isObject(p)) return refuse('wrong_field_type');
+    const out = {} as Proportions;
+    for (const k of PROPORTION_FIELDS) {
+      const v = num(p, k);
+      if (v < 0 || v > 1) refuse('out_of_range');
+      out[k] = v;
+    }
+    if (!validProportions(out)) refuse('out_of_range');
+    m.proportions = out;
+  }
   return m;
+}
+
+/** The protocol's rule for proportions (§3): all in [0, 1], positive lengths, heights in order. */
+export function validProportions(p: Proportions): boolean {
+  for (const k of PROPORTION_FIELDS) if (!Number.isFinite(p[k]) || p[k] < 0 || p[k] > 1) return false;
+  const positive = p.ankle_height > 0 && p.shoulder_width > 0 && p.hip_width > 0
+    && p.upper_arm_length > 0 && p.forearm_length > 0 && p.hand_length > 0 && p.foot_length > 0;
+  const ordered = p.ankle_height < p.knee_height && p.knee_height < p.hip_height
+    && p.hip_height < p.shoulder_height && p.shoulder_height <= p.neck_height
+    && p.neck_height < p.chin_height && p.chin_height < p.eye_height;
+  return positive && ordered && p.upper_trunk_share + p.middle_trunk_share < 1;
 }
 
 function pose(o: Obj): PoseMessage {
@@ -203,6 +258,8 @@ function avatar(a: Json): AvatarInfo {
   });
   const info: AvatarInfo = { id, name, profile: prof, skeleton };
   if (present(a, 'eyes')) info.eyes = vec3(a, 'eyes', MAX_REST_OFFSET_ABS_M);
+  const av = optAvatar(a);
+  if (av !== undefined) info.avatar = av;
   return info;
 }
 
@@ -315,9 +372,9 @@ export function encodeText(message: ClientMessage | ServerMessage): string {
 }
 
 /** Builds a join message with the fields in canonical order. */
-export function makeJoin(room: string, name: string, prof: BodyProfile, token?: string): JoinMessage {
+export function makeJoin(room: string, name: string, prof: BodyProfile, token?: string, avatar?: string): JoinMessage {
   return {
     type: 'join', version: PROTOCOL_VERSION, room, name, ...(token !== undefined ? { token } : {}),
-    profile: prof,
+    profile: prof, ...(avatar !== undefined ? { avatar } : {}),
   };
 }
