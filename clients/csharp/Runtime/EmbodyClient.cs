@@ -210,6 +210,7 @@ namespace Embody.Client
                     var join = new JoinMessage
                     {
                         Room = options_.Room, Name = options_.Name, Profile = options_.Profile,
+                        Avatar = options_.Avatar,
                     };
                     await SendTextAsync(ws, join, ct).ConfigureAwait(false);
                     Task sending = SendLoopAsync(ws, session.Token);
