@@ -191,6 +191,7 @@ namespace Embody.Client
             using (var ws = new ClientWebSocket())
             using (var session = CancellationTokenSource.CreateLinkedTokenSource(ct))
             {
+                Task sending = null;
                 try
                 {
                     ws.Options.AddSubProtocol(Wire.Subprotocol);
@@ -213,16 +214,8 @@ namespace Embody.Client
                         Avatar = options_.Avatar,
                     };
                     await SendTextAsync(ws, join, ct).ConfigureAwait(false);
-                    Task sending = SendLoopAsync(ws, session.Token);
+                    sending = SendLoopAsync(ws, session.Token);
                     welcomed = await ReceiveLoopAsync(ws, ct).ConfigureAwait(false);
-                    session.Cancel();
-                    try
-                    {
-                        await sending.ConfigureAwait(false);
-                    }
-                    catch (OperationCanceledException)
-                    {
-                    }
                 }
                 catch (OperationCanceledException)
                 {
@@ -233,6 +226,24 @@ namespace Embody.Client
                     // through LastCloseReason; without a close code the policy retries.
                     LastCloseReason = e.Message;
                 }
+                // The send loop stops with the connection, however it ended, so that it never takes
+                // a wake-up or a queued message meant for the next connection.
+                session.Cancel();
+                if (sending != null)
+                {
+                    try
+                    {
+                        await sending.ConfigureAwait(false);
+                    }
+                    catch (Exception)
+                    {
+                        // Cancelled, or a send the close cut short (InvalidOperationException once
+                        // the socket left Open): the connection is over either way, and its close
+                        // code and reason, already read, are what the caller sees.
+                    }
+                }
+                // Only now that nothing else sends (a WebSocket allows one send at a time).
+                await SendCloseAsync(ws).ConfigureAwait(false);
                 if (ws.CloseStatus.HasValue && !LastCloseCode.HasValue)
                 {
                     LastCloseCode = (int)ws.CloseStatus.Value;
@@ -241,6 +252,27 @@ namespace Embody.Client
             }
             AvatarId = welcomed ? AvatarId : (ushort)0;
             return welcomed;
+        }
+
+        // Answers the server's close, or closes a connection whose message was too big.
+        private async Task SendCloseAsync(ClientWebSocket ws)
+        {
+            WebSocketCloseStatus? status = null;
+            if (ws.State == WebSocketState.CloseReceived)
+                status = WebSocketCloseStatus.NormalClosure;
+            else if (ws.State == WebSocketState.Open && LastCloseCode == (int)CloseCode.MessageTooBig)
+                status = WebSocketCloseStatus.MessageTooBig;
+            if (!status.HasValue)
+                return;
+            try
+            {
+                using (var timeout = new CancellationTokenSource(options_.ConnectTimeout))
+                    await ws.CloseOutputAsync(status.Value, "", timeout.Token).ConfigureAwait(false);
+            }
+            catch (Exception)
+            {
+                // The peer is gone already: nothing left to tell it.
+            }
         }
 
         private static Task SendTextAsync(ClientWebSocket ws, ClientMessage m, CancellationToken ct)
@@ -291,19 +323,16 @@ namespace Embody.Client
                         .ConfigureAwait(false);
                     count += r.Count;
                 } while (!r.EndOfMessage && r.MessageType != WebSocketMessageType.Close && count < buffer.Length);
+                // Both closes are answered by SendCloseAsync once the send loop has stopped.
                 if (r.MessageType == WebSocketMessageType.Close)
                 {
                     LastCloseCode = r.CloseStatus.HasValue ? (int?)r.CloseStatus.Value : null;
                     LastCloseReason = r.CloseStatusDescription;
-                    if (ws.State == WebSocketState.CloseReceived)
-                        await ws.CloseOutputAsync(WebSocketCloseStatus.NormalClosure, "", CancellationToken.None)
-                            .ConfigureAwait(false);
                     break;
                 }
                 if (!r.EndOfMessage)
                 {
                     LastCloseCode = (int)CloseCode.MessageTooBig;
-                    await ws.CloseOutputAsync(WebSocketCloseStatus.MessageTooBig, "", ct).ConfigureAwait(false);
                     break;
                 }
                 if (r.MessageType == WebSocketMessageType.Binary)

@@ -6,8 +6,10 @@ using Embody.Client;
 // End-to-end check of the C# client against a real embody-server (scripts/csharp starts one on
 // 127.0.0.1): join, 3 s of poses at 60 Hz built in Unity's space and converted as a Unity app
 // would, the own avatar echoed with the last seq sent, and the composed body's eyes (head joint +
-// R_head · eyes, in Unity's space) within a few centimetres of the HMD. Prints one line per check;
-// exit status 0 when all pass. Usage: EndToEnd.exe ws://127.0.0.1:PORT
+// R_head · eyes, in Unity's space) within a few centimetres of the HMD; then the reconnect rule
+// (ReconnectCases): no reconnect after a 40xx close, and a server of its own stopped with SIGTERM
+// and started again on the same port, rejoined within a measured bound. Prints one line per check;
+// exit status 0 when all pass. Usage: EndToEnd.exe ws://127.0.0.1:PORT SERVER_BIN WORK_DIR
 internal static class EndToEnd
 {
     private const double PoseRateHz = 60;
@@ -18,14 +20,14 @@ internal static class EndToEnd
 
     private static int failures_;
 
-    private static void Check(bool ok, string line)
+    internal static void Check(bool ok, string line)
     {
         Console.WriteLine("csharp e2e: {0} {1}", ok ? "ok  " : "FAIL", line);
         if (!ok)
             ++failures_;
     }
 
-    private static bool WaitFor(Func<bool> condition, double seconds)
+    internal static bool WaitFor(Func<bool> condition, double seconds)
     {
         var clock = Stopwatch.StartNew();
         while (!condition())
@@ -39,14 +41,27 @@ internal static class EndToEnd
 
     private static int Main(string[] args)
     {
-        if (args.Length != 1)
+        if (args.Length != 3)
         {
-            Console.Error.WriteLine("usage: EndToEnd.exe ws://127.0.0.1:PORT");
+            Console.Error.WriteLine("usage: EndToEnd.exe ws://127.0.0.1:PORT SERVER_BIN WORK_DIR");
             return 2;
         }
+        var serverUri = new Uri(args[0]);
+        if (StreamAndCompose(serverUri))
+        {
+            ReconnectCases.ClientErrorDoesNotReconnect(serverUri);
+            ReconnectCases.DrainedServerComesBack(args[1], args[2]);
+        }
+        Console.WriteLine("csharp e2e: {0}", failures_ == 0 ? "passed" : failures_ + " check(s) FAILED");
+        return failures_ == 0 ? 0 : 1;
+    }
+
+    // Join, stream, the echo and the composed body; false when it could not join at all.
+    private static bool StreamAndCompose(Uri serverUri)
+    {
         var options = new ClientOptions
         {
-            ServerUri = new Uri(args[0]),
+            ServerUri = serverUri,
             Room = "csharp-e2e",
             Name = "C# e2e",
             Profile = new BodyProfile { Sex = Sex.Female, MassKg = 62.5f },
@@ -66,7 +81,7 @@ internal static class EndToEnd
             Check(joined, string.Format("joined room {0} as avatar {1} (tick {2} Hz, {3} in the room)", options.Room,
                                         client.AvatarId, client.Welcome?.TickRateHz, client.Welcome?.Avatars.Count));
             if (!joined)
-                return 1;
+                return false;
 
             var clock = Stopwatch.StartNew();
             uint lastSeq = 0;
@@ -129,7 +144,6 @@ internal static class EndToEnd
                   string.Format("left: the server closed with {0} ({1}), no reconnect", code, WireText.CloseName(code ?? 0)));
             Check(client.DecodeFailures == 0, client.DecodeFailures + " messages failed to decode");
         }
-        Console.WriteLine("csharp e2e: {0}", failures_ == 0 ? "passed" : failures_ + " check(s) FAILED");
-        return failures_ == 0 ? 0 : 1;
+        return true;
     }
 }
