@@ -266,7 +266,7 @@ void Hub::apply_join(Command& c, std::uint64_t tick) {
   avatar->avatar = c.request.avatar;
   avatar->profile = c.request.profile;
   if (room.recorder.is_open())
-    room.recorder.join(tick, avatar->id, avatar->name, avatar->profile);
+    room.recorder.join(tick, avatar->id, avatar->name, avatar->profile, avatar->avatar);
   const Avatar* newcomer = avatar.get();
   room.avatars.push_back(std::move(avatar));
 

@@ -6,6 +6,7 @@
 #include <map>
 #include <vector>
 
+#include "embody/proto/wire.h"
 #include "sim/hub.h"
 
 namespace embody::server {
@@ -123,6 +124,60 @@ proto::Proportions proportions_from(const std::array<float, kProportionCount>& v
   return p;
 }
 
+// The join record's presence bits.
+constexpr std::uint8_t kJoinHasHeight = 1;
+constexpr std::uint8_t kJoinHasAvatar = 2;
+
+// Well-formed UTF-8 (RFC 3629: no overlong forms, no surrogates, at most U+10FFFF), as the JSON
+// parser admits it; the replay's hub writes the avatar into JSON, which refuses anything else.
+bool valid_utf8(std::string_view s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto b = static_cast<unsigned char>(s[i]);
+    if (b < 0x80) {
+      ++i;
+      continue;
+    }
+    // The lead byte gives the continuation bytes, its payload and the smallest code point that
+    // needs this many bytes (below it the form is overlong).
+    const std::size_t n = (b & 0xe0) == 0xc0   ? 1
+                          : (b & 0xf0) == 0xe0 ? 2
+                          : (b & 0xf8) == 0xf0 ? 3
+                                               : 0;
+    if (n == 0)
+      return false;
+    constexpr std::uint32_t kPayloadMask[4] = {0, 0x1f, 0x0f, 0x07};
+    constexpr std::uint32_t kSmallest[4] = {0, 0x80, 0x800, 0x10000};
+    std::uint32_t cp = b & kPayloadMask[n];
+    const std::uint32_t min = kSmallest[n];
+    if (i + n >= s.size())  // the sequence runs past the end
+      return false;
+    for (std::size_t k = 1; k <= n; ++k) {
+      const auto c = static_cast<unsigned char>(s[i + k]);
+      if ((c & 0xc0) != 0x80)
+        return false;
+      cp = (cp << 6) | (c & 0x3fu);
+    }
+    if (cp < min || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff))
+      return false;
+    i += n + 1;
+  }
+  return true;
+}
+
+// What the join codec admits as an avatar (docs/protocol.md §3, "The avatar model"): 1 to
+// kMaxAvatarBytes bytes of UTF-8 without control characters (U+0000–U+001F, U+007F).
+bool valid_avatar(std::string_view s) {
+  if (s.empty() || s.size() > proto::kMaxAvatarBytes || !valid_utf8(s))
+    return false;
+  for (const char c : s) {
+    const auto b = static_cast<unsigned char>(c);
+    if (b < 0x20 || b == 0x7f)
+      return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes) {
@@ -149,7 +204,8 @@ bool RecordWriter::open(const std::string& path, std::string_view room, int tick
 }
 
 void RecordWriter::join(std::uint64_t tick, std::uint16_t id, std::string_view name,
-                        const proto::BodyProfile& profile) {
+                        const proto::BodyProfile& profile,
+                        const std::optional<std::string>& avatar) {
   Out o;
   head(o, RecordKind::kJoin, tick);
   o.u16(id);
@@ -157,8 +213,13 @@ void RecordWriter::join(std::uint64_t tick, std::uint16_t id, std::string_view n
   o.bytes(name);
   o.u8(static_cast<std::uint8_t>(profile.sex));
   o.f32(profile.mass_kg);
-  o.u8(profile.height_m.has_value() ? 1 : 0);
+  o.u8(static_cast<std::uint8_t>((profile.height_m ? kJoinHasHeight : 0) |
+                                 (avatar ? kJoinHasAvatar : 0)));
   o.f32(profile.height_m.value_or(0.f));
+  if (avatar) {
+    o.u16(static_cast<std::uint16_t>(avatar->size()));
+    o.bytes(*avatar);
+  }
   o.write_to(file_);
 }
 
@@ -267,9 +328,15 @@ bool RecordReader::next(RecordEvent& e) {
       e.name = in.str(in.u16());
       e.profile.sex = static_cast<proto::Sex>(in.u8());
       e.profile.mass_kg = in.f32();
-      const bool has_height = in.u8() != 0;
+      const std::uint8_t bits = in.u8();
       const float h = in.f32();
-      e.profile.height_m = has_height ? std::optional<float>(h) : std::nullopt;
+      e.profile.height_m = (bits & kJoinHasHeight) ? std::optional<float>(h) : std::nullopt;
+      e.avatar.reset();
+      if (bits & kJoinHasAvatar) {
+        std::string avatar = in.str(in.u16());
+        if (valid_avatar(avatar))  // a damaged file is not trusted more than a client
+          e.avatar = std::move(avatar);
+      }
       break;
     }
     case RecordKind::kLeave:
@@ -368,7 +435,8 @@ ReplayResult replay_recording(const std::string& path, const std::string& frames
   while (reader.next(e)) {
     switch (e.kind) {
       case RecordKind::kJoin:
-        slots[e.avatar_id] = hub.join_with_id({reader.room(), e.name, e.profile}, e.avatar_id);
+        slots[e.avatar_id] =
+            hub.join_with_id({reader.room(), e.name, e.profile, e.avatar}, e.avatar_id);
         break;
       case RecordKind::kLeave:
         if (auto it = slots.find(e.avatar_id); it != slots.end()) {

@@ -2,19 +2,24 @@
 //
 // File (little-endian): "EMBREC01", u32 tick_hz, u16 room length, room bytes; then records
 //   u8 kind, u64 tick, payload:
-//     1 join      u16 id, u16 name length, name, u8 sex, f32 mass_kg, u8 has_height, f32 height_m
+//     1 join      u16 id, u16 name length, name, u8 sex, f32 mass_kg, u8 presence bits (1 height,
+//                 2 avatar), f32 height_m, then with bit 2 u16 avatar length, avatar bytes (the
+//                 join's display-only model, docs/protocol.md §3); files written before bit 2 hold
+//                 0 or 1 there and read the same
 //     2 leave     u16 id
 //     3 calibrate u16 id, u8 presence bits (1 sex, 2 mass, 4 height, 8 proportions), u8 sex,
 //                 f32 mass, f32 height, then with bit 8 the 16 proportions as f32 in the order of
 //                 docs/protocol.md §3 (eye_height … middle_trunk_share)
-//     4 pose      u16 id, u32 seq, f64 client_time_s, u8 valid_mask, 3 × (3 f32 position, 4 f32
-//     quat) 5 frame     u32 size, u64 FNV-1a 64 of the frame bytes
+//     4 pose      u16 id, u32 seq, f64 client_time_s, u8 valid_mask, 3 × (3 f32 position,
+//                 4 f32 quat)
+//     5 frame     u32 size, u64 FNV-1a 64 of the frame bytes
 // Records of one tick come in the order the tick applied them (commands, poses, frame), so replay
 // through the same Hub::run_tick reproduces the frames bit for bit.
 #pragma once
 
 #include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -40,6 +45,7 @@ struct RecordEvent {
   std::uint16_t avatar_id = 0;
   std::string name;
   proto::BodyProfile profile;
+  std::optional<std::string> avatar;  ///< join: the model it named; none when absent or damaged
   proto::CalibrateMessage calibrate;
   proto::PoseMessage pose;
   std::uint32_t frame_size = 0;
@@ -55,8 +61,9 @@ class RecordWriter {
 
   bool open(const std::string& path, std::string_view room, int tick_hz);
   bool is_open() const { return file_ != nullptr; }
+  /// `avatar`: the join's model (at most proto::kMaxAvatarBytes, as the codec admits it).
   void join(std::uint64_t tick, std::uint16_t id, std::string_view name,
-            const proto::BodyProfile& profile);
+            const proto::BodyProfile& profile, const std::optional<std::string>& avatar);
   void leave(std::uint64_t tick, std::uint16_t id);
   void calibrate(std::uint64_t tick, std::uint16_t id, const proto::CalibrateMessage& m);
   void pose(std::uint64_t tick, std::uint16_t id, const proto::PoseMessage& pose);

@@ -2,7 +2,7 @@
 # test stream) and end-to-end tests that start the real binary on 127.0.0.1 with an ephemeral
 # port (pytest, tests/server/e2e).
 add_executable(embody_server_tests pose_guard_test.cpp hub_test.cpp config_test.cpp proportions_test.cpp
-               demo_bots_test.cpp net/avatar_session_test.cpp net/room_fanout_test.cpp
+               recording_test.cpp demo_bots_test.cpp net/avatar_session_test.cpp net/room_fanout_test.cpp
                net/static_files_test.cpp)
 target_link_libraries(embody_server_tests PRIVATE embody_sim embody_net embody_motion_db
                       embody_test_support)
