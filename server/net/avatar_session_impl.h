@@ -132,7 +132,9 @@ template <class Stream>
 void AvatarSession<Stream>::arm_watch() {
   watch_timer_.expires_after(std::chrono::seconds(1));
   watch_timer_.async_wait([self = this->shared_from_this()](beast::error_code e) {
-    if (!e && !self->closing_)
+    // finish() cancels the timer, but a wait that had already completed is queued and runs
+    // anyway: a finished session must not re-arm the watch (it would live on, socket and all).
+    if (!e && !self->closing_ && !self->finished_)
       self->on_watch();
   });
 }

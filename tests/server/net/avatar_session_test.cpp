@@ -16,6 +16,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "embody/proto/binary.h"
@@ -361,6 +362,24 @@ TEST_F(AvatarSessionTest, PeerGoneDuringAWriteFinishesOnceWithAnAbnormalClose) {
   EXPECT_EQ(metrics_.connections.load(), 0);
   EXPECT_EQ(metrics_.frames_sent.load(), 0u);
   EXPECT_EQ(metrics_.closes.get("abnormal"), 1u);
+}
+
+// The peer vanishes just as the once-a-second watch fires: its handler is already queued when the
+// failed read finishes the session, so cancelling the timer no longer stops it. It must not
+// re-arm the watch (which would keep the finished session, and its socket, alive forever: the
+// reconnect storm of tests/server/faults found the descriptors leaking this way).
+TEST_F(AvatarSessionTest, PeerGoneAsTheWatchFiresStillEndsTheSession) {
+  const auto weak = open_session();
+  start_reading();
+  send_text(kJoin);
+  run_for(std::chrono::milliseconds(20));
+  // Let the watch's deadline pass without running it, then lose the peer: the next run finds
+  // both the timer and the failed read ready.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  client_.next_layer().close();
+  EXPECT_TRUE(run_until([&] { return ended(weak); }, std::chrono::milliseconds(3000)));
+  EXPECT_EQ(metrics_.closes.get("abnormal"), 1u);
+  EXPECT_EQ(metrics_.connections.load(), 0);
 }
 
 // protocol.md §3: a second join is an error that ends the session with 4006 (already_joined),
