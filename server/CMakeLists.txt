@@ -34,3 +34,7 @@ target_compile_definitions(embody_net PRIVATE BOOST_ASIO_NO_DEPRECATED)
 
 add_executable(embody-server main.cpp)
 target_link_libraries(embody-server PRIVATE embody_net embody_sim embody_motion_db embody_options)
+
+if(EMBODY_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,16 @@
+# The session state-machine fuzzer (EMBODY_FUZZ=ON, clang++-14, a separate build dir; run by
+# scripts/fuzz-smoke). It compiles the few net/ sources a session needs (not embody_net: the
+# listener, HTTP and the two real stream instantiations are the slowest files to build with
+# sanitizers and the fuzzer never runs them). The simulation gets coverage instrumentation so
+# libFuzzer sees inside the pose guard and the hub; core (the solver) is sanitised but not
+# instrumented, so the fuzzer spends its effort on the state machine, not on solver branches.
+target_compile_options(embody_sim PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+target_compile_options(embody_core PRIVATE -fsanitize=address,undefined)
+add_executable(embody-server-fuzz-session fuzz_session.cpp
+  ../net/shared_state.cpp ../net/request.cpp ../net/token.cpp ../net/static_files.cpp)
+target_include_directories(embody-server-fuzz-session PRIVATE ${PROJECT_SOURCE_DIR}/server)
+target_link_libraries(embody-server-fuzz-session PRIVATE embody_sim Boost::headers OpenSSL::SSL
+                      OpenSSL::Crypto embody_options)
+target_compile_definitions(embody-server-fuzz-session PRIVATE BOOST_ASIO_NO_DEPRECATED)
+target_compile_options(embody-server-fuzz-session PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(embody-server-fuzz-session PRIVATE -fsanitize=fuzzer,address,undefined)
