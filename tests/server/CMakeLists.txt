@@ -16,4 +16,9 @@ if(EXISTS ${EMBODY_VENV_PYTHON} AND TARGET embody-server)
            COMMAND ${EMBODY_VENV_PYTHON} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/e2e --server $<TARGET_FILE:embody-server>)
   set_tests_properties(server.e2e PROPERTIES TIMEOUT 300)
+  # The short fault runs (tests/server/faults/README.md): a reconnect storm, accept pressure.
+  add_test(NAME server.faults
+           COMMAND ${EMBODY_VENV_PYTHON} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/faults --server $<TARGET_FILE:embody-server>)
+  set_tests_properties(server.faults PROPERTIES TIMEOUT 300)
 endif()

@@ -1,0 +1,95 @@
+#!/usr/bin/env python3
+"""Soak: embody-loadgen's N users streaming at R Hz against one embody-server (meant for the
+ASan/UBSan build: `cmake --preset asan`) for D seconds. Prints the server's RSS slope (a least-
+squares line through one sample every 5 s after the first minute's tenth, in MB per minute),
+its tick overruns and skipped ticks (/metrics), the load generator's verdict, and every
+sanitizer report in the server's log. Exit status 0 when the log has no sanitizer report, the
+load generator saw no lost frame for its users and the RSS slope is under --max-slope.
+
+  tests/server/faults/soak.py --server build/asan/server/embody-server \\
+      --loadgen build/ci/clients/loadgen/embody-loadgen --users 100 --rate 90 --seconds 600"""
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+import probe
+
+SANITIZER_MARKERS = ("ERROR: AddressSanitizer", "ERROR: LeakSanitizer", "runtime error:",
+                     "SUMMARY: UndefinedBehaviorSanitizer")
+
+
+def slope_mb_per_min(samples):
+    """Least-squares slope of (seconds, bytes) samples, in MB per minute."""
+    n = len(samples)
+    if n < 2:
+        return 0.0
+    mt = sum(t for t, _ in samples) / n
+    mr = sum(r for _, r in samples) / n
+    var = sum((t - mt) ** 2 for t, _ in samples)
+    cov = sum((t - mt) * (r - mr) for t, r in samples)
+    return (cov / var) * 60 / 2**20 if var else 0.0
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--server", required=True)
+    ap.add_argument("--loadgen", required=True)
+    ap.add_argument("--users", type=int, default=100)
+    ap.add_argument("--rate", type=int, default=90)
+    ap.add_argument("--seconds", type=int, default=600)
+    ap.add_argument("--max-slope", type=float, default=1.0, help="MB per minute (default 1)")
+    args = ap.parse_args(argv)
+    server = probe.Server(args.server, ["--log-level", "warn"],
+                          env={"ASAN_OPTIONS": "detect_leaks=1:abort_on_error=0",
+                               "UBSAN_OPTIONS": "print_stacktrace=1"})
+    samples = []
+    done = threading.Event()
+
+    def sample():
+        start = time.monotonic()
+        while not done.wait(5.0):
+            t = time.monotonic() - start
+            if t >= min(60.0, args.seconds / 10):  # past the ramp and the allocator's growth
+                samples.append((t, probe.rss_bytes(server.proc.pid)))
+
+    sampler = threading.Thread(target=sample, daemon=True)
+    with tempfile.NamedTemporaryFile(suffix=".json") as report:
+        try:
+            sampler.start()
+            lg = subprocess.run(
+                [args.loadgen, "--url", server.ws_url, "--users", str(args.users),
+                 "--room-size", "20", "--rate", str(args.rate), "--ramp", "2", "--warmup", "1",
+                 "--duration", str(args.seconds), "--server-pid", str(server.proc.pid),
+                 "--progress", "60", "--fail-on-missed", "--json", report.name],
+                timeout=args.seconds + 120)
+            done.set()
+            m = probe.metrics(server.port)
+        finally:
+            done.set()
+            server.stop()
+        result = json.loads(open(report.name).read() or "{}")
+    log = server.log_path.read_text(errors="replace")
+    reports = [line for line in log.splitlines() if any(k in line for k in SANITIZER_MARKERS)]
+    slope = slope_mb_per_min(samples)
+    ticks = m.get("embody_ticks_total", 0)
+    print(f"soak: {args.users} users x {args.rate} Hz for {args.seconds} s: loadgen exit "
+          f"{lg.returncode}; server RSS {samples[0][1] / 2**20 if samples else 0:.1f} -> "
+          f"{samples[-1][1] / 2**20 if samples else 0:.1f} MB, slope {slope:+.3f} MB/min "
+          f"({len(samples)} samples); ticks {ticks:.0f}, overruns "
+          f"{m.get('embody_tick_overruns_total', 0):.0f}, skipped "
+          f"{m.get('embody_ticks_skipped_total', 0):.0f}; sanitizer reports: {len(reports)}")
+    for line in reports[:20]:
+        print("soak:   " + line)
+    if result:
+        print("soak: loadgen summary: " + json.dumps({k: result[k] for k in list(result)[:8]}))
+    ok = not reports and lg.returncode == 0 and slope < args.max_slope
+    print(f"soak: {'ok' if ok else 'FAILED'}")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
