@@ -4,7 +4,9 @@ ASan/UBSan build: `cmake --preset asan`) for D seconds. Prints the server's RSS 
 squares line through one sample every 5 s after the first minute's tenth, in MB per minute),
 its tick overruns and skipped ticks (/metrics), the load generator's verdict, and every
 sanitizer report in the server's log. Exit status 0 when the log has no sanitizer report, the
-load generator saw no lost frame for its users and the RSS slope is under --max-slope.
+load generator ran (every user joined, none disconnected) and the RSS slope is under
+--max-slope; frames missed and overruns are reported, not judged (an ASan build on a shared
+machine runs slower than the tick).
 
   tests/server/faults/soak.py --server build/asan/server/embody-server \\
       --loadgen build/ci/clients/loadgen/embody-loadgen --users 100 --rate 90 --seconds 600"""
@@ -48,6 +50,7 @@ def main(argv=None):
                                "UBSAN_OPTIONS": "print_stacktrace=1"})
     samples = []
     done = threading.Event()
+    healthy = {}
 
     def sample():
         start = time.monotonic()
@@ -64,7 +67,7 @@ def main(argv=None):
                 [args.loadgen, "--url", server.ws_url, "--users", str(args.users),
                  "--room-size", "20", "--rate", str(args.rate), "--ramp", "2", "--warmup", "1",
                  "--duration", str(args.seconds), "--server-pid", str(server.proc.pid),
-                 "--progress", "60", "--fail-on-missed", "--json", report.name],
+                 "--progress", "60", "--json", report.name],
                 timeout=args.seconds + 120)
             done.set()
             m = probe.metrics(server.port)
@@ -84,9 +87,15 @@ def main(argv=None):
           f"{m.get('embody_ticks_skipped_total', 0):.0f}; sanitizer reports: {len(reports)}")
     for line in reports[:20]:
         print("soak:   " + line)
-    if result:
-        print("soak: loadgen summary: " + json.dumps({k: result[k] for k in list(result)[:8]}))
-    ok = not reports and lg.returncode == 0 and slope < args.max_slope
+    healthy = result.get("groups", {}).get("healthy", {})
+    if healthy:
+        print(f"soak: loadgen: {healthy.get('joined')} joined, {healthy.get('frames_per_s_mean', 0):.1f}"
+              f" frames/s mean, {healthy.get('frames_missed')} frames missed, latency p99 "
+              f"{healthy.get('latency_ms', {}).get('p99')} ms, {healthy.get('disconnects')} "
+              f"disconnects; load generator behind: {result.get('loadgen_behind')}")
+    ran = (healthy.get("joined") == args.users and healthy.get("joined_whole_window") == args.users
+           and healthy.get("disconnects") == 0)
+    ok = not reports and ran and slope < args.max_slope
     print(f"soak: {'ok' if ok else 'FAILED'}")
     return 0 if ok else 1
 
