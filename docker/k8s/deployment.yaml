@@ -78,8 +78,8 @@ spec:
             periodSeconds: 10
             failureThreshold: 3
           resources:
-            # 200 users at ~3.5 millicores each (0.35 % of a core, match gait, 60 Hz poses and
-            # frames) is 700m; the tick thread and 30 % headroom for a tick's burst of writes
+            # 200 users at ~2.5 millicores each (0.25 % of a core, match gait, 60 Hz poses and
+            # frames) is 500m; the tick thread and 30 % headroom for a tick's burst of writes
             # round it to one core. Memory: 37 MB peak resident with the match gait's database
             # (the bundled motion capture) and 6 demo bots, measured; 250 users add about 5 MB
             # (docs/performance.md, "Slow consumers"), so 128 Mi leaves room.

@@ -15,7 +15,7 @@ GATEWAY_CONF = REPO / "docker/nginx/embody-gateway.conf.in"
 
 # docs/operations.md, "Many servers": the plan per server, from docs/performance.md's model.
 USERS_PER_SERVER = 200
-MILLICORES_PER_USER = 3.5  # 0.35 % of a core per user (match gait, 60 Hz)
+MILLICORES_PER_USER = 2.5  # 0.25 % of a core per user (match gait, 60 Hz)
 
 
 def manifests():
@@ -124,7 +124,7 @@ def test_the_ingress_routes_like_the_local_gateway():
 
 def test_resources_cover_the_planned_users_at_the_measured_cost():
     performance = (REPO / "docs/performance.md").read_text()
-    assert "0.35 % of a core" in performance  # the per-user cost the plan uses
+    assert "0.25 % of a core" in performance  # the per-user cost the plan uses
     ops = (REPO / "docs/operations.md").read_text()
     assert f"{USERS_PER_SERVER} users per server" in ops
     docs = manifests()
