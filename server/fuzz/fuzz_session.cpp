@@ -32,6 +32,7 @@
 
 #include "embody/proto/binary.h"
 #include "embody/proto/text.h"
+#include "embody/proto/token.h"
 #include "net/avatar_session_impl.h"
 #include "net/request.h"
 #include "sim/log.h"
@@ -286,6 +287,7 @@ class World {
       return;
     http::request<http::string_body> req;
     std::string query_token;
+    std::string url_room;  // the upgrade URL's ?room= (empty: none)
     if (in_.ConsumeBool()) {
       const std::string raw = in_.ConsumeRandomLengthString(4096);
       http::request_parser<http::string_body> parser;
@@ -307,11 +309,21 @@ class World {
           !offers_subprotocol(protocols, proto::kSubprotocol))
         return;
       query_token = query_param(target, "token");
+      // As HttpSession does: a ?room= that is not a room name is refused before any session.
+      url_room = query_param(target, proto::kRoomQueryKey);
+      if (has_query_param(target, proto::kRoomQueryKey) && !proto::is_identifier(url_room))
+        return;
     } else {
       std::string target(proto::kEndpointPath);
-      query_token = token_for(pick_room());
+      const std::string_view room = pick_room();
+      query_token = token_for(room);
+      // Half the time the URL names a room (the join may then name another: room_mismatch).
+      if (in_.ConsumeBool())
+        url_room = std::string(room);
+      if (!url_room.empty())
+        target += "?" + std::string(proto::kRoomQueryKey) + "=" + url_room;
       if (!query_token.empty())
-        target += "?token=" + query_token;
+        target += (url_room.empty() ? "?token=" : "&token=") + query_token;
       req.method(http::verb::get);
       req.target(target);
       req.version(11);
@@ -334,7 +346,7 @@ class World {
     p.client.connect(server_side);
     p.connected = true;
     auto session = std::make_shared<Session>(std::move(server_side), 0, *state_, query_token,
-                                             "127.0.0.1:fuzz", std::move(pending));
+                                             url_room, "127.0.0.1:fuzz", std::move(pending));
     p.session = session;
     session->run(std::move(req));
     poll();
