@@ -20,6 +20,14 @@ x-server: &server
   # within 5 s.
   stop_grace_period: 10s
 
+# A server behind the gateway sees every client at the gateway's one address, so the cap on
+# connections not yet joined per address (--max-pending-per-address, 32) would throttle a room's
+# reconnect after a drain: behind a gateway it is raised to the total cap (512).
+x-gateway-server-command: &gateway-server-command
+  ["--listen", "0.0.0.0", "--port", "8080", "--allow-insecure-public",
+   "--web-root", "/usr/share/embody/web", "--mocap-dir", "/usr/share/embody/mocap",
+   "--max-pending-per-address", "512"]
+
 x-scaled-bots: &scaled-bots
   image: embody:local
   profiles: ["scaled"]
@@ -58,15 +66,18 @@ services:
   server-1:
     <<: *server
     profiles: ["scaled"]
+    command: *gateway-server-command
     build:
       context: ..
       dockerfile: docker/Dockerfile
   server-2:
     <<: *server
     profiles: ["scaled"]
+    command: *gateway-server-command
   server-3:
     <<: *server
     profiles: ["scaled"]
+    command: *gateway-server-command
   gateway:
     build:
       context: ..

@@ -47,6 +47,10 @@ spec:
             - --allow-insecure-public
             - --metrics-listen=0.0.0.0:9090
             - --max-connections=300  # 200 planned users per pod plus headroom (4103 beyond)
+            # Every client arrives from the ingress controller's few addresses: the per-address cap on
+            # connections not yet joined (32 by default) would throttle a room's reconnect after a
+            # drain, so it is the total cap here (per-client limits belong to the ingress).
+            - --max-pending-per-address=512
             - --web-root=/usr/share/embody/web
             - --mocap-dir=/usr/share/embody/mocap
           env:

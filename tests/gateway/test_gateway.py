@@ -158,7 +158,10 @@ def metric(server, name):
 def test_rooms_stay_on_one_server_and_come_back_after_a_drain(start_server, start_gateway):
     began = time.monotonic()
     # The rule gait: no motion database to build at start (the routing does not depend on it).
-    servers = [start_server("--log-level", "warn", "--gait", "rules") for _ in range(3)]
+    # As deployed behind a gateway (docker/k8s, compose): every client shares nginx's address, so
+    # the per-address pending cap is the total one.
+    servers = [start_server("--log-level", "warn", "--gait", "rules",
+                            "--max-pending-per-address", "512") for _ in range(3)]
     gateway = start_gateway([f"127.0.0.1:{s.port}" for s in servers])
 
     async def scenario():

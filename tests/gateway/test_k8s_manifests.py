@@ -140,6 +140,14 @@ def test_resources_cover_the_planned_users_at_the_measured_cost():
     assert docs["Deployment"]["spec"]["replicas"] == math.ceil(example_users / USERS_PER_SERVER) + 1
 
 
+def test_a_drained_pods_members_can_all_reconnect_through_the_ingress_at_once():
+    # Behind the Ingress every client arrives from the controller's few addresses, so the default
+    # cap on connections not yet joined per address (32) would refuse most of a room's reconnect.
+    args = args_of(container(manifests()))
+    assert int(args["max-pending-per-address"]) >= USERS_PER_SERVER
+    assert "--max-pending-per-address" in (REPO / "docs/operations.md").read_text()
+
+
 def test_drains_are_bounded_and_one_at_a_time():
     docs = manifests()
     spec = docs["Deployment"]["spec"]
