@@ -70,8 +70,10 @@ JoinError Hub::join(const JoinRequest& request, std::weak_ptr<MemberSink> sink,
     }
     DirRoom& room = it->second;
     if (static_cast<int>(room.members.size()) >= options_.max_room_size) {
-      if (room.members.empty())
+      if (room.members.empty()) {  // created just now (only a max_room_size of 0 gets here)
         directory_.erase(it);
+        metrics_.rooms.fetch_sub(1);
+      }
       return JoinError::kRoomFull;
     }
     // Ids are 1..65535, unique in the room while connected; the allocator walks forward so a

@@ -6,6 +6,7 @@
 #include <map>
 #include <vector>
 
+#include "embody/proto/token.h"
 #include "embody/proto/wire.h"
 #include "sim/hub.h"
 
@@ -178,6 +179,12 @@ bool valid_avatar(std::string_view s) {
   return true;
 }
 
+// What the join codec admits as a display name (docs/protocol.md §3): 1 to kMaxNameBytes bytes of
+// UTF-8.
+bool valid_name(std::string_view s) {
+  return !s.empty() && s.size() <= proto::kMaxNameBytes && valid_utf8(s);
+}
+
 }  // namespace
 
 std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes) {
@@ -306,7 +313,7 @@ bool RecordReader::open(const std::string& path, std::string& error) {
   }
   tick_hz_ = static_cast<int>(in.u32());
   room_ = in.str(in.u16());
-  if (!in.ok() || tick_hz_ < 30 || tick_hz_ > 120) {
+  if (!in.ok() || tick_hz_ < 30 || tick_hz_ > 120 || !proto::is_identifier(room_)) {
     error = "'" + path + "' has a bad header";
     return false;
   }
@@ -326,6 +333,8 @@ bool RecordReader::next(RecordEvent& e) {
     case RecordKind::kJoin: {
       e.avatar_id = in.u16();
       e.name = in.str(in.u16());
+      if (!valid_name(e.name))  // damaged from here: a name the join codec refuses ends the file
+        return false;
       e.profile.sex = static_cast<proto::Sex>(in.u8());
       e.profile.mass_kg = in.f32();
       const std::uint8_t bits = in.u8();

@@ -78,9 +78,12 @@ class RecordWriter {
 class RecordReader {
  public:
   ~RecordReader();
-  /// Reads the header; false with `error` set when the file is missing or not a recording.
+  /// Reads the header; false with `error` set when the file is missing or not a recording (or
+  /// its tick rate or room name is one a server cannot have written).
   bool open(const std::string& path, std::string& error);
-  /// False at the end of the file (or a truncated last record, treated as the end).
+  /// False at the end of the file, or where it is damaged: a truncated record, an unknown kind,
+  /// a join whose name the join codec would refuse (each treated as the end). A damaged avatar or
+  /// proportions are dropped and the record kept.
   bool next(RecordEvent& out);
   const std::string& room() const { return room_; }
   int tick_hz() const { return tick_hz_; }

@@ -172,5 +172,59 @@ TEST(Recording, OlderJoinRecordsReadTheSameAndADamagedAvatarIsDropped) {
   std::filesystem::remove_all(dir);
 }
 
+// A join whose name the join codec would refuse (not UTF-8) ends what can be read of the file:
+// the replay must not hand it to the hub, whose welcome would carry it into JSON.
+TEST(Recording, AJoinNameThatIsNotUtf8EndsTheReadableFileAndTheReplayStopsThere) {
+  const auto dir = fresh_dir("embody-recording-name-test");
+  Bytes f;
+  f.str("EMBREC01");
+  f.u32(60);
+  f.u16(4);
+  f.str("room");
+  f.join_head(1, "first", 0, 0.f);
+  f.join_head(2, "\xff\xfe", 0, 0.f);
+  f.u8(static_cast<std::uint8_t>(RecordKind::kFrame));  // a tick after it
+  f.u64(1);
+  f.u32(0);
+  f.u64(0);
+  f.join_head(3, "after", 0, 0.f);
+  const std::string path = (dir / "name.embrec").string();
+  {
+    std::FILE* out = std::fopen(path.c_str(), "wb");
+    ASSERT_NE(out, nullptr);
+    std::fwrite(f.v.data(), 1, f.v.size(), out);
+    std::fclose(out);
+  }
+  const auto joins = joins_in(path);
+  ASSERT_EQ(joins.size(), 1u);
+  EXPECT_EQ(joins.begin()->second.name, "first");
+  const ReplayResult replayed = replay_recording(path, "");
+  EXPECT_EQ(replayed.error, "");
+  EXPECT_EQ(replayed.ticks, 0u);
+  std::filesystem::remove_all(dir);
+}
+
+// A header whose room no server could have written (not an identifier) is not a recording.
+TEST(Recording, AHeaderWithARoomThatIsNotAnIdentifierIsRefused) {
+  const auto dir = fresh_dir("embody-recording-room-test");
+  Bytes f;
+  f.str("EMBREC01");
+  f.u32(60);
+  f.u16(3);
+  f.str("a b");
+  const std::string path = (dir / "room.embrec").string();
+  {
+    std::FILE* out = std::fopen(path.c_str(), "wb");
+    ASSERT_NE(out, nullptr);
+    std::fwrite(f.v.data(), 1, f.v.size(), out);
+    std::fclose(out);
+  }
+  RecordReader reader;
+  std::string error;
+  EXPECT_FALSE(reader.open(path, error));
+  EXPECT_NE(error.find("bad header"), std::string::npos) << error;
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace embody::server
