@@ -134,6 +134,11 @@ def check(spec: dict) -> None:
         raise SpecError("rotation_code_max does not fit rotation_component_bits")
     if c["max_position_mm"] > 32767:
         raise SpecError("max_position_mm does not fit an int16")
+    for m in enum(spec, "close_code")["members"]:
+        if not isinstance(m.get("reconnect"), bool):
+            raise SpecError(f"close code {m['name']}: reconnect must be true or false")
+        if 4000 <= m["value"] <= 4099 and m["reconnect"]:
+            raise SpecError(f"close code {m['name']}: 4000-4099 are client errors, never retried")
 
 
 def enum(spec: dict, name: str) -> dict:
@@ -147,6 +152,15 @@ def enum(spec: dict, name: str) -> dict:
 
 def members(e: dict) -> list[tuple[str, int, str]]:
     return [(m["name"], m.get("value", i), m.get("doc", "")) for i, m in enumerate(e["members"])]
+
+
+def reconnects(spec: dict) -> tuple[list[str], list[str], str]:
+    """The close codes after which a client may reconnect, those after which it may not, and
+    the rule's doc (close_code.reconnect_doc)."""
+    close = enum(spec, "close_code")
+    yes = [m["name"] for m in close["members"] if m["reconnect"]]
+    no = [m["name"] for m in close["members"] if not m["reconnect"]]
+    return yes, no, close["reconnect_doc"]
 
 
 def header(spec: dict, prefix: str) -> list[str]:
@@ -284,6 +298,18 @@ def render_cpp(spec: dict) -> str:
     L += [f'        {{CloseCode::{cpp_const(n)}, "{n}"}},' for n, _, _ in members(close)]
     L.append("    }};")
     L.append("std::string_view to_string(CloseCode code) noexcept;")
+    yes, no, rule = reconnects(spec)
+    L.append("")
+    L += comment(rule, "// ")
+    L.append("constexpr bool close_code_allows_reconnect(std::uint16_t code) noexcept {")
+    L.append("  switch (static_cast<CloseCode>(code)) {")
+    L += [f"    case CloseCode::{cpp_const(n)}:" for n in yes]
+    L.append("      return true;")
+    L += [f"    case CloseCode::{cpp_const(n)}:" for n in no]
+    L.append("      return false;")
+    L.append("  }")
+    L.append("  return code < 4000 || code > 4099;")
+    L.append("}")
     L += ["", "}  // namespace embody::proto", ""]
     return "\n".join(L)
 
@@ -390,13 +416,15 @@ def render_ts(spec: dict) -> str:
     names(enum(spec, "encode_error"), "ENCODE_ERRORS", "EncodeError", skip_none=True)
     names(enum(spec, "error_code"), "ERROR_CODES", "ErrorCode")
     pascal_object(enum(spec, "close_code"), "CloseCode")
-    L += ["",
-          "/** Whether reconnecting makes sense after a close with this code (protocol.md §8). */",
-          "export function closeIsRetryable(code: number): boolean {",
-          "  if (code >= 4000 && code < 4100) return false;",
-          "  if (code === CloseCode.Left || code === CloseCode.Replaced) return false;",
-          "  return true;",
-          "}", ""]
+    yes, no, rule = reconnects(spec)
+    L += [""] + comment(rule + " (protocol.md §8)", "// ")
+    L += ["export function closeIsRetryable(code: number): boolean {",
+          "  switch (code) {"]
+    L += [f"    case CloseCode.{camel(n)}:" for n in yes]
+    L.append("      return true;")
+    L += [f"    case CloseCode.{camel(n)}:" for n in no]
+    L.append("      return false;")
+    L += ["    default:", "      return code < 4000 || code > 4099;", "  }", "}", ""]
     return "\n".join(L)
 
 
@@ -521,6 +549,18 @@ def render_py(spec: dict) -> str:
           "        super().__init__(code)",
           "        self.code = code"]
     int_enum(enum(spec, "close_code"), "CloseCode")
+    yes, no, rule = reconnects(spec)
+    L.append("RECONNECT_CLOSE_CODES = frozenset({")
+    L += [f"    CloseCode.{upper(n)}," for n in yes]
+    L.append("})")
+    L.append("NO_RECONNECT_CLOSE_CODES = frozenset({")
+    L += [f"    CloseCode.{upper(n)}," for n in no]
+    L.append("})")
+    L += ["", "", "def close_allows_reconnect(code: int) -> bool:"]
+    L += comment(rule, "# ", "    ")
+    L += ["    if code in RECONNECT_CLOSE_CODES:", "        return True",
+          "    if code in NO_RECONNECT_CLOSE_CODES:", "        return False",
+          "    return not 4000 <= code <= 4099", ""]
     while L[-1] == "":
         L.pop()
     return "\n".join(L) + "\n"
@@ -620,6 +660,21 @@ def render_cs(spec: dict) -> str:
     L.append(i2 + i1 + "{")
     L.extend(f'{i2}{i2}{{{value}, "{n}"}},' for n, value, _ in members(close))
     L.append(i2 + i1 + "};")
+    yes, no, rule = reconnects(spec)
+    L.append("")
+    doc(rule, i2)
+    L.append(f"{i2}public static bool CloseAllowsReconnect(int code)")
+    L.append(i2 + "{")
+    L.append(f"{i2}{i1}switch (code)")
+    L.append(i2 + i1 + "{")
+    L += [f"{i2}{i2}case (int)CloseCode.{camel(n)}:" for n in yes]
+    L.append(f"{i2}{i2}{i1}return true;")
+    L += [f"{i2}{i2}case (int)CloseCode.{camel(n)}:" for n in no]
+    L.append(f"{i2}{i2}{i1}return false;")
+    L.append(f"{i2}{i2}default:")
+    L.append(f"{i2}{i2}{i1}return code < 4000 || code > 4099;")
+    L.append(i2 + i1 + "}")
+    L.append(i2 + "}")
     L.append(i1 + "}")
 
     def cs_enum(e: dict, name: str) -> None:

@@ -34,7 +34,7 @@ TEST(Backoff, JitterOnlyShortensWithinItsShare) {
   EXPECT_TRUE(varied);
 }
 
-TEST(ShouldReconnect, RetriesTransportAndOverloadButNotClientErrors) {
+TEST(ShouldReconnect, RetriesTransportOverloadServerErrorsAndIdleButNotClientErrorsOrLeaving) {
   EXPECT_TRUE(should_reconnect({0, "connection refused", false, false}));
   EXPECT_TRUE(should_reconnect({1006, "eof", true, false}));
   EXPECT_TRUE(should_reconnect({1001, "going away", true, false}));
@@ -43,6 +43,11 @@ TEST(ShouldReconnect, RetriesTransportAndOverloadButNotClientErrors) {
   EXPECT_FALSE(should_reconnect({4001, "bad token", true, false}));
   EXPECT_FALSE(should_reconnect({4007, "invalid input", true, false}));
   EXPECT_FALSE(should_reconnect({1009, "too big", true, false}));
+  // The codes every client agrees on (proto/spec/wire.json "reconnect").
+  EXPECT_TRUE(should_reconnect({1011, "internal error", true, false}));
+  EXPECT_TRUE(should_reconnect({4902, "idle timeout", true, false}));
+  EXPECT_FALSE(should_reconnect({1000, "normal", true, false}));
+  EXPECT_FALSE(should_reconnect({4900, "left", true, false}));
   EXPECT_FALSE(should_reconnect({4901, "replaced", true, false}));
   EXPECT_FALSE(should_reconnect({1000, "bye", true, true}));
 }

@@ -46,16 +46,9 @@ std::string_view to_string(SendResult result) noexcept {
 bool should_reconnect(const CloseInfo& info) noexcept {
   if (info.by_us)
     return false;
-  const std::uint16_t c = info.code;
-  if (c >= 4000 && c <= 4099)
-    return false;
-  if (c == 1008 || c == 1009)
-    return false;
-  if (c == static_cast<std::uint16_t>(proto::CloseCode::kReplaced))
-    return false;
-  if (c == static_cast<std::uint16_t>(proto::CloseCode::kLeft))
-    return false;
-  return true;
+  // 0: it never opened (a transport failure); otherwise the spec's rule for the code, the same in
+  // every client (proto/spec/wire.json); 1006, no close frame, follows the band rule: retry.
+  return info.code == 0 || proto::close_code_allows_reconnect(info.code);
 }
 
 namespace {

@@ -2,13 +2,15 @@ using System;
 
 namespace Embody.Client
 {
-    // When and how soon EmbodyClient reconnects (docs/protocol.md §8): after a close with 1001
-    // (server going away), 41xx (overload) or 42xx (server error), and after a connection lost or
-    // refused without any close code (the server restarting, the network dropping). Never after
-    // 1000, 40xx (the client did something wrong; it would fail again unchanged), 49xx (left,
-    // replaced, idle) or the other RFC 6455 codes. The delay doubles per failed attempt from
-    // InitialDelay up to MaxDelay, with ±Jitter so a restarted server is not hit by every client
-    // in the same instant; it starts over after a session that reached welcome.
+    // When and how soon EmbodyClient reconnects (docs/protocol.md §8): after a connection lost or
+    // refused without any close code (the server restarting, the network dropping), and after a
+    // close whose code the spec lets a client retry (Wire.CloseAllowsReconnect, generated
+    // from proto/spec/wire.json like every client's rule): 1001 going away, 1011, 41xx overload,
+    // 42xx server errors and 4902 idle timeout. Never after 1000, 40xx (the client did something
+    // wrong; it would fail again unchanged), 4900 left, 4901 replaced or the other RFC 6455 codes.
+    // The delay doubles per failed attempt from InitialDelay up to MaxDelay, with ±Jitter so a
+    // restarted server is not hit by every client in the same instant; it starts over after a
+    // session that reached welcome.
     public sealed class ReconnectPolicy
     {
         public TimeSpan InitialDelay = TimeSpan.FromSeconds(0.5);
@@ -23,8 +25,7 @@ namespace Embody.Client
         {
             if (!closeCode.HasValue)
                 return true;
-            int c = closeCode.Value;
-            return c == (int)CloseCode.GoingAway || (c >= 4100 && c <= 4199) || (c >= 4200 && c <= 4299);
+            return Wire.CloseAllowsReconnect(closeCode.Value);
         }
 
         // The wait before attempt number `attempt` (0 for the first retry); unit01 in [0, 1) picks

@@ -257,6 +257,44 @@ namespace Embody.Client
                 {4901, "replaced"},
                 {4902, "idle_timeout"},
             };
+
+        // Whether a client may connect again unchanged, with backoff, after the server closed with
+        // this code (a connection that ended without a close frame may too). A code not listed
+        // follows its band: 4000–4099 no, any other yes.
+        public static bool CloseAllowsReconnect(int code)
+        {
+            switch (code)
+            {
+                case (int)CloseCode.GoingAway:
+                case (int)CloseCode.InternalError:
+                case (int)CloseCode.RateLimited:
+                case (int)CloseCode.SlowConsumer:
+                case (int)CloseCode.RoomFull:
+                case (int)CloseCode.ServerFull:
+                case (int)CloseCode.ServerError:
+                case (int)CloseCode.IdleTimeout:
+                    return true;
+                case (int)CloseCode.Normal:
+                case (int)CloseCode.WebsocketProtocolError:
+                case (int)CloseCode.InvalidPayload:
+                case (int)CloseCode.PolicyViolation:
+                case (int)CloseCode.MessageTooBig:
+                case (int)CloseCode.ProtocolError:
+                case (int)CloseCode.BadToken:
+                case (int)CloseCode.BadOrigin:
+                case (int)CloseCode.TokenExpired:
+                case (int)CloseCode.UnsupportedVersion:
+                case (int)CloseCode.NotJoined:
+                case (int)CloseCode.AlreadyJoined:
+                case (int)CloseCode.InvalidInput:
+                case (int)CloseCode.RoomMismatch:
+                case (int)CloseCode.Left:
+                case (int)CloseCode.Replaced:
+                    return false;
+                default:
+                    return code < 4000 || code > 4099;
+            }
+        }
     }
 
     // Tracked devices, in wire order; device i's validity is bit i of the pose's valid_mask.

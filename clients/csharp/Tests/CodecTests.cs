@@ -105,12 +105,13 @@ namespace Embody.Client.Tests
         }
 
         [Test]
-        public void ReconnectsAfterGoingAwayOverloadAndServerErrorsOnly()
+        public void ReconnectsAfterTheCloseCodesTheSpecLetsAClientRetry()
         {
-            foreach (int code in new[] { 1001, 4100, 4101, 4102, 4103, 4200 })
+            // The same codes as the Python, C++ and web clients (proto/spec/wire.json "reconnect").
+            foreach (int code in new[] { 1001, 1011, 4100, 4101, 4102, 4103, 4200, 4299, 4902 })
                 Assert.IsTrue(ReconnectPolicy.ShouldReconnect(code), code.ToString());
             Assert.IsTrue(ReconnectPolicy.ShouldReconnect(null), "dropped without a close frame");
-            foreach (int code in new[] { 1000, 1008, 1009, 1011, 4000, 4001, 4004, 4007, 4900, 4901, 4902 })
+            foreach (int code in new[] { 1000, 1002, 1007, 1008, 1009, 4000, 4001, 4004, 4007, 4008, 4099, 4900, 4901 })
                 Assert.IsFalse(ReconnectPolicy.ShouldReconnect(code), code.ToString());
             var policy = new ReconnectPolicy();
             Assert.AreEqual(0.5, policy.Delay(0, 0.5).TotalSeconds, 1e-9);

@@ -26,7 +26,8 @@ import websockets
 
 from .binary import decode_frame, encode_pose_binary
 from .text import decode_server_text, encode_text, make_join
-from .wire import ENDPOINT_PATH, MAX_SERVER_MESSAGE_BYTES, ROOM_QUERY_KEY, SUBPROTOCOL, CloseCode
+from .wire import (ENDPOINT_PATH, MAX_SERVER_MESSAGE_BYTES, ROOM_QUERY_KEY, SUBPROTOCOL,
+                   close_allows_reconnect)
 
 Pose = tuple[tuple[float, float, float], tuple[float, float, float, float]]
 
@@ -49,16 +50,13 @@ def endpoint_url(base: str, token: str | None = None, room: str | None = None) -
 def should_reconnect(close_code: int | None) -> bool:
     """True when connecting again unchanged may succeed (protocol.md §8).
 
-    ``None`` (no close frame: the connection failed or dropped), 1001 going away, 41xx overload,
-    42xx server errors and 4902 idle timeout may; 1000, 4900 left, 4901 replaced, 1008, 1009 and
-    the 40xx client errors will not.
+    ``None`` (no close frame: the connection failed or dropped) may; otherwise the spec's rule for
+    the code (``wire.close_allows_reconnect``, generated from proto/spec/wire.json, the same in
+    every client): 1001 going away, 1011, 41xx overload, 42xx server errors and 4902 idle timeout
+    may; 1000, 1002, 1007, 1008, 1009, the 40xx client errors, 4900 left and 4901 replaced will
+    not.
     """
-    if close_code is None:
-        return True
-    if 4000 <= close_code < 4100:
-        return False
-    return close_code not in (CloseCode.NORMAL, CloseCode.POLICY_VIOLATION,
-                              CloseCode.MESSAGE_TOO_BIG, CloseCode.LEFT, CloseCode.REPLACED)
+    return close_code is None or close_allows_reconnect(close_code)
 
 
 class Backoff:

@@ -280,3 +280,44 @@ class CloseCode(enum.IntEnum):
     REPLACED = 4901
     # No pose for the idle timeout.
     IDLE_TIMEOUT = 4902
+
+
+RECONNECT_CLOSE_CODES = frozenset({
+    CloseCode.GOING_AWAY,
+    CloseCode.INTERNAL_ERROR,
+    CloseCode.RATE_LIMITED,
+    CloseCode.SLOW_CONSUMER,
+    CloseCode.ROOM_FULL,
+    CloseCode.SERVER_FULL,
+    CloseCode.SERVER_ERROR,
+    CloseCode.IDLE_TIMEOUT,
+})
+NO_RECONNECT_CLOSE_CODES = frozenset({
+    CloseCode.NORMAL,
+    CloseCode.WEBSOCKET_PROTOCOL_ERROR,
+    CloseCode.INVALID_PAYLOAD,
+    CloseCode.POLICY_VIOLATION,
+    CloseCode.MESSAGE_TOO_BIG,
+    CloseCode.PROTOCOL_ERROR,
+    CloseCode.BAD_TOKEN,
+    CloseCode.BAD_ORIGIN,
+    CloseCode.TOKEN_EXPIRED,
+    CloseCode.UNSUPPORTED_VERSION,
+    CloseCode.NOT_JOINED,
+    CloseCode.ALREADY_JOINED,
+    CloseCode.INVALID_INPUT,
+    CloseCode.ROOM_MISMATCH,
+    CloseCode.LEFT,
+    CloseCode.REPLACED,
+})
+
+
+def close_allows_reconnect(code: int) -> bool:
+    # Whether a client may connect again unchanged, with backoff, after the server closed with this
+    # code (a connection that ended without a close frame may too). A code not listed follows its
+    # band: 4000–4099 no, any other yes.
+    if code in RECONNECT_CLOSE_CODES:
+        return True
+    if code in NO_RECONNECT_CLOSE_CODES:
+        return False
+    return not 4000 <= code <= 4099

@@ -57,12 +57,25 @@ def test_endpoint_url_names_the_room_before_the_token():
     assert endpoint_url("ws://h:1") == "ws://h:1/v1/avatar"
 
 
-def test_should_reconnect_follows_the_close_code_bands():
+def test_should_reconnect_follows_the_specs_rule_for_each_close_code():
     from embody_client import should_reconnect
     assert should_reconnect(None) and should_reconnect(1001) and should_reconnect(1006)
+    assert should_reconnect(1011) and should_reconnect(4102) and should_reconnect(4299)
     assert should_reconnect(4101) and should_reconnect(4200) and should_reconnect(4902)
-    for code in (1000, 1008, 1009, 4001, 4008, 4099, 4900, 4901):
+    for code in (1000, 1002, 1007, 1008, 1009, 4001, 4008, 4099, 4900, 4901):
         assert not should_reconnect(code), code
+
+
+def test_every_client_reconnects_after_the_same_close_codes():
+    # The rule is data in proto/spec/wire.json; the web and C# clients are generated from it too
+    # (their tests pin the same codes).
+    import json
+    import pathlib
+    from embody_client import should_reconnect
+    spec = json.loads((pathlib.Path(__file__).resolve().parents[3] / "proto/spec/wire.json")
+                      .read_text())
+    for member in spec["errors"]["close_code"]["members"]:
+        assert should_reconnect(member["value"]) == member["reconnect"], member["name"]
 
 
 def test_backoff_grows_to_its_cap_with_bounded_jitter_and_resets():

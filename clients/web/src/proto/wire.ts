@@ -269,9 +269,38 @@ export const CloseCode = {
   IdleTimeout: 4902,
 } as const;
 
-/** Whether reconnecting makes sense after a close with this code (protocol.md §8). */
+// Whether a client may connect again unchanged, with backoff, after the server closed with this
+// code (a connection that ended without a close frame may too). A code not listed follows its band:
+// 4000–4099 no, any other yes. (protocol.md §8)
 export function closeIsRetryable(code: number): boolean {
-  if (code >= 4000 && code < 4100) return false;
-  if (code === CloseCode.Left || code === CloseCode.Replaced) return false;
-  return true;
+  switch (code) {
+    case CloseCode.GoingAway:
+    case CloseCode.InternalError:
+    case CloseCode.RateLimited:
+    case CloseCode.SlowConsumer:
+    case CloseCode.RoomFull:
+    case CloseCode.ServerFull:
+    case CloseCode.ServerError:
+    case CloseCode.IdleTimeout:
+      return true;
+    case CloseCode.Normal:
+    case CloseCode.WebsocketProtocolError:
+    case CloseCode.InvalidPayload:
+    case CloseCode.PolicyViolation:
+    case CloseCode.MessageTooBig:
+    case CloseCode.ProtocolError:
+    case CloseCode.BadToken:
+    case CloseCode.BadOrigin:
+    case CloseCode.TokenExpired:
+    case CloseCode.UnsupportedVersion:
+    case CloseCode.NotJoined:
+    case CloseCode.AlreadyJoined:
+    case CloseCode.InvalidInput:
+    case CloseCode.RoomMismatch:
+    case CloseCode.Left:
+    case CloseCode.Replaced:
+      return false;
+    default:
+      return code < 4000 || code > 4099;
+  }
 }

@@ -143,9 +143,14 @@ describe('tokens and close codes', () => {
     }
   });
 
-  it('client errors are not retryable, overload is', () => {
+  it('retries the close codes every client retries (proto/spec/wire.json), and not the others', () => {
+    for (const code of [1001, 1006, 1011, 4100, 4101, 4102, 4103, 4200, 4299, 4902]) {
+      expect(closeIsRetryable(code), String(code)).toBe(true);
+    }
+    for (const code of [1000, 1002, 1007, 1008, 1009, 4000, 4001, 4007, 4008, 4099, 4900, 4901]) {
+      expect(closeIsRetryable(code), String(code)).toBe(false);
+    }
     expect(closeIsRetryable(CloseCode.BadToken)).toBe(false);
-    expect(closeIsRetryable(CloseCode.SlowConsumer)).toBe(true);
     expect(closeIsRetryable(CloseCode.GoingAway)).toBe(true);
   });
 });

@@ -441,4 +441,39 @@ inline constexpr std::array<std::pair<CloseCode, std::string_view>, kCloseCodeCo
     }};
 std::string_view to_string(CloseCode code) noexcept;
 
+// Whether a client may connect again unchanged, with backoff, after the server closed with this
+// code (a connection that ended without a close frame may too). A code not listed follows its band:
+// 4000–4099 no, any other yes.
+constexpr bool close_code_allows_reconnect(std::uint16_t code) noexcept {
+  switch (static_cast<CloseCode>(code)) {
+    case CloseCode::kGoingAway:
+    case CloseCode::kInternalError:
+    case CloseCode::kRateLimited:
+    case CloseCode::kSlowConsumer:
+    case CloseCode::kRoomFull:
+    case CloseCode::kServerFull:
+    case CloseCode::kServerError:
+    case CloseCode::kIdleTimeout:
+      return true;
+    case CloseCode::kNormal:
+    case CloseCode::kWebsocketProtocolError:
+    case CloseCode::kInvalidPayload:
+    case CloseCode::kPolicyViolation:
+    case CloseCode::kMessageTooBig:
+    case CloseCode::kProtocolError:
+    case CloseCode::kBadToken:
+    case CloseCode::kBadOrigin:
+    case CloseCode::kTokenExpired:
+    case CloseCode::kUnsupportedVersion:
+    case CloseCode::kNotJoined:
+    case CloseCode::kAlreadyJoined:
+    case CloseCode::kInvalidInput:
+    case CloseCode::kRoomMismatch:
+    case CloseCode::kLeft:
+    case CloseCode::kReplaced:
+      return false;
+  }
+  return code < 4000 || code > 4099;
+}
+
 }  // namespace embody::proto

@@ -49,9 +49,10 @@ struct CloseInfo {
   bool by_us = false;   // close() or abort() was called
 };
 
-// False for codes where reconnecting unchanged will fail again (4000–4099 client errors, 1008,
-// 1009, 4901 replaced) and for our own closes; true otherwise (transport errors, 1001 going away,
-// 41xx overload, 42xx server errors, 4902 idle timeout).
+// Whether connecting again unchanged may succeed (docs/protocol.md §8): false for our own closes,
+// true when it never opened or ended without a close frame (1006), else the spec's rule for the
+// code (proto::close_code_allows_reconnect: 1001, 1011, 41xx, 42xx and 4902 yes; 1000, the other
+// RFC 6455 codes, 40xx, 4900 and 4901 no).
 bool should_reconnect(const CloseInfo& info) noexcept;
 
 struct TlsOptions {
