@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
 """Soak: embody-loadgen's N users streaming at R Hz against one embody-server (meant for the
-ASan/UBSan build: `cmake --preset asan`) for D seconds. Prints the server's RSS slope (a least-
-squares line through one sample every 5 s after the first minute's tenth, in MB per minute),
-its tick overruns and skipped ticks (/metrics), the load generator's verdict, and every
+ASan/UBSan build: embody-server-asan, which scripts/asan-soak builds and runs this against) for D
+seconds. Prints the server's RSS slope (a least-squares line through one sample every 5 s
+after the first minute's tenth, in MB per minute), its tick overruns and skipped ticks (/metrics), the load generator's verdict, and every
 sanitizer report in the server's log. Exit status 0 when the log has no sanitizer report, the
 load generator ran (every user joined, none disconnected) and the RSS slope is under
 --max-slope; frames missed and overruns are reported, not judged (an ASan build on a shared
 machine runs slower than the tick).
 
-  tests/server/faults/soak.py --server build/asan/server/embody-server \\
+  tests/server/faults/soak.py --server build/fuzz/server/fuzz/embody-server-asan \\
       --loadgen build/ci/clients/loadgen/embody-loadgen --users 100 --rate 90 --seconds 600"""
 import argparse
 import json
