@@ -172,8 +172,9 @@ TEST(Recording, OlderJoinRecordsReadTheSameAndADamagedAvatarIsDropped) {
   std::filesystem::remove_all(dir);
 }
 
-// A join whose name the join codec would refuse (not UTF-8) ends what can be read of the file:
-// the replay must not hand it to the hub, whose welcome would carry it into JSON.
+// A join whose name the join codec would refuse (not UTF-8) ends what can be read of the file: a
+// damaged recording is not trusted more than a client, whose join with that name never reaches
+// the hub.
 TEST(Recording, AJoinNameThatIsNotUtf8EndsTheReadableFileAndTheReplayStopsThere) {
   const auto dir = fresh_dir("embody-recording-name-test");
   Bytes f;
