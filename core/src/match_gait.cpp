@@ -20,6 +20,11 @@ constexpr float kTrustHalfLifeS = 0.25f;
 // A best match in the played clip this close ahead of or behind the cursor is the same motion:
 // keep playing rather than jump (a jump of a frame or two is only noise).
 constexpr int kNearFrames = 3;
+// How high a released foot rides above the matched one per metre it still has to catch up (m/m):
+// a foot that moves to where the played frame has it steps through the air rather than gliding
+// along the floor. Chosen on the held-out table (docs/motion-matching.md, "Feet, guards and the
+// legs": 0.3, 0.5 and 1.0 tried).
+constexpr float kLiftPerGap = 0.3f;
 
 glm::vec3 flat(const glm::vec3& v) {
   return {v.x, 0.f, v.z};
@@ -269,6 +274,10 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
         foot.lock_ws = ankle;
         foot.offset_ws = glm::vec3(0.f);
         out.landed[s] = true;
+      } else {
+        // A foot that still has ground to cover travels through the air, not along the floor.
+        ankle.y += kLiftPerGap * std::sqrt(foot.offset_ws.x * foot.offset_ws.x +
+                                           foot.offset_ws.z * foot.offset_ws.z);
       }
     }
     const glm::vec3 shift = ankle - target_ws[s];

@@ -210,6 +210,37 @@ TEST(MatchGait, AFootLeftFarBehindIsReleasedByEitherGuard) {
   }
 }
 
+// The drift guard releases a foot left 0.3 m behind: it catches up through the air (lifted by
+// kLiftPerGap of the gap still to cover), not along the floor, and lands back on it.
+TEST(MatchGait, AFootCatchingUpAGapStepsThroughTheAirAndLandsOnTheFloor) {
+  MotionDatabaseBuilder builder;
+  test::add_synthetic_clip(test::synthetic_walk(0.f, 0.f, 2.f), builder);  // standing only
+  const MotionDatabaseStorage storage = builder.build({}, 60.f);
+  const MotionDatabase db = storage.view();
+  BodySolver solver;
+  solver.set_motion_database(&db);
+  ASSERT_EQ(solver.calibrate(BodyProfile::average_male(), SolverParams::match(), standing_input()),
+            CalibrationError::ok);
+  SolveOutput out;
+  ASSERT_EQ(solver.step(1.f / 60.f, standing_input(), out), InputError::ok);
+  const std::size_t ankles[2] = {std::size_t(index_of(Joint::left_foot)),
+                                 std::size_t(index_of(Joint::right_foot))};
+  const float standing_y = out.world[ankles[0]].position.y;
+  float highest_above = 0.f;
+  for (int tick = 0; tick < 180; ++tick) {  // a glide of 1 m over 2 s, then still
+    const float z = -std::min(1.f, float(tick) / 120.f);
+    ASSERT_EQ(solver.step(1.f / 60.f, standing_input(0.f, z), out), InputError::ok);
+    for (const std::size_t a : ankles) {
+      highest_above = std::max(highest_above, out.world[a].position.y - standing_y);
+    }
+  }
+  EXPECT_GT(highest_above, 0.04f);      // a step clears the floor (0.3 x a gap of 0.3 m: 9 cm)
+  for (const std::size_t a : ankles) {  // and both feet are down again where the user stands
+    EXPECT_NEAR(out.world[a].position.y, standing_y, 0.01f);
+    EXPECT_LT(std::fabs(out.world[a].position.z + 1.f), 0.35f);
+  }
+}
+
 TEST(MatchGait, AMotionNoSubjectOfTheDatabaseDidFallsBackToStanding) {
   MotionDatabaseStorage storage = test::two_subject_database();
   const MotionDatabase db = storage.view();
@@ -259,7 +290,7 @@ std::uint64_t run_scripted_match() {
 TEST(MatchGait, TenThousandScriptedTicksMatchTheCommittedHash) {
   const std::uint64_t first = run_scripted_match();
   EXPECT_EQ(first, run_scripted_match());
-  constexpr std::uint64_t kExpected = 0x33adb652b8c09817ull;
+  constexpr std::uint64_t kExpected = 0xf57189c61dcb00caull;
   EXPECT_EQ(first, kExpected) << std::hex << "got 0x" << first;
 }
 
