@@ -70,6 +70,13 @@ struct Bytes {
     u32(u);
   }
   void str(std::string_view s) { v.insert(v.end(), s.begin(), s.end()); }
+  bool write_to(const std::string& path) const {
+    std::FILE* out = std::fopen(path.c_str(), "wb");
+    if (out == nullptr)
+      return false;
+    const bool whole = std::fwrite(v.data(), 1, v.size(), out) == v.size();
+    return std::fclose(out) == 0 && whole;
+  }
   void avatar(std::string_view s) {
     u16(static_cast<std::uint16_t>(s.size()));
     str(s);
@@ -152,12 +159,7 @@ TEST(Recording, OlderJoinRecordsReadTheSameAndADamagedAvatarIsDropped) {
   f.join_head(5, "ok", 2, 0.f);
   f.avatar("mannequin");  // read in step after the dropped ones
   const std::string path = (dir / "old.embrec").string();
-  {
-    std::FILE* out = std::fopen(path.c_str(), "wb");
-    ASSERT_NE(out, nullptr);
-    std::fwrite(f.v.data(), 1, f.v.size(), out);
-    std::fclose(out);
-  }
+  ASSERT_TRUE(f.write_to(path));
   auto joins = joins_in(path);
   ASSERT_EQ(joins.size(), 5u);
   EXPECT_FALSE(joins[1].profile.height_m.has_value());
@@ -190,12 +192,7 @@ TEST(Recording, AJoinNameThatIsNotUtf8EndsTheReadableFileAndTheReplayStopsThere)
   f.u64(0);
   f.join_head(3, "after", 0, 0.f);
   const std::string path = (dir / "name.embrec").string();
-  {
-    std::FILE* out = std::fopen(path.c_str(), "wb");
-    ASSERT_NE(out, nullptr);
-    std::fwrite(f.v.data(), 1, f.v.size(), out);
-    std::fclose(out);
-  }
+  ASSERT_TRUE(f.write_to(path));
   const auto joins = joins_in(path);
   ASSERT_EQ(joins.size(), 1u);
   EXPECT_EQ(joins.begin()->second.name, "first");
@@ -214,12 +211,7 @@ TEST(Recording, AHeaderWithARoomThatIsNotAnIdentifierIsRefused) {
   f.u16(3);
   f.str("a b");
   const std::string path = (dir / "room.embrec").string();
-  {
-    std::FILE* out = std::fopen(path.c_str(), "wb");
-    ASSERT_NE(out, nullptr);
-    std::fwrite(f.v.data(), 1, f.v.size(), out);
-    std::fclose(out);
-  }
+  ASSERT_TRUE(f.write_to(path));
   RecordReader reader;
   std::string error;
   EXPECT_FALSE(reader.open(path, error));
