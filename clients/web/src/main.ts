@@ -444,6 +444,8 @@ window.__embody = {
       const b = v.skinned ? v.skinBounds() : null;
       return b ? [b.min.toArray(), b.max.toArray()] : null;
     })(),
+    // The skinned model's head bone in world space (the wire's head joint is where it should be).
+    skinHead: v.skinned ? v.skinHead()?.toArray() ?? null : null,
   })),
 };
 

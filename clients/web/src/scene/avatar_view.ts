@@ -207,6 +207,14 @@ export class AvatarView {
     return out.isEmpty() ? null : out;
   }
 
+  /** World position of the skinned model's head bone as posed now (for tests); null without a model. */
+  skinHead(): Vector3 | null {
+    const head = this.skin?.vrm.humanoid.getRawBoneNode('head');
+    if (!head) return null;
+    this.skin!.vrm.scene.updateMatrixWorld(true);
+    return head.getWorldPosition(new Vector3());
+  }
+
   /** Chooses the capsule figure even when a VRM model is set (a view option, for debugging). */
   setCapsules(on: boolean): void {
     this.capsulesChosen = on;

@@ -6,7 +6,7 @@
 //   1. a spectator page joins the demo room, the HUD counts the bots, their bodies stand on the floor;
 //   2. the canvas is drawn (not uniform) and its pixels change between two screenshots;
 //   2b. every body is drawn as a skinned VRM model (the default mannequin), its mesh's lowest point
-//      near the floor and its top at head height, the bodies change the picture against the same
+//      near the floor, its top at head height and its head bone on the body's head, the bodies change the picture against the same
 //      scene without them, and the capsule view toggles back and forth;
 //   3. a scripted headset client (?scripted=1) gets its own avatar back (frames carry its id with
 //      last_seq advancing), its head is at head height near the scripted HMD, and the spectator
@@ -143,6 +143,10 @@ try {
   // Its top is the head (20–30 cm above the head joint) or a raised hand (up to an arm's length).
   const tall = skins.filter((b) => b.skinBounds && b.skinBounds[1][1] > b.joints[5][1] + 0.1 && b.skinBounds[1][1] < b.joints[5][1] + 0.9);
   check(tall.length === skins.length, 'every skinned body covers its head (mesh top 0.1–0.9 m above the head joint)', skinDesc);
+  // The model's head bone sits on the body's head joint: the HMD is where the model's eyes are.
+  const headGap = (b) => b.skinHead ? Math.hypot(...b.skinHead.map((v, k) => v - b.joints[5][k])) : Infinity;
+  const headDesc = skins.map((b) => `${b.name}: ${(headGap(b) * 100).toFixed(1)} cm`).join('; ');
+  check(skins.every((b) => headGap(b) < 0.05), "every skinned model's head bone is on its body's head joint (within 5 cm)", headDesc);
   const withBodies = await canvas.screenshot();
   await viewer.evaluate(() => window.__embody.setBodiesHidden(true));
   await viewer.waitForTimeout(300);
