@@ -209,17 +209,21 @@ InputError BodySolver::step(float dt_s, const TrackingInput& input, SolveOutput&
   }
   const glm::vec3 cop_ws = gait_.cop_ws();
 
-  // 2. Trunk: head on the HMD, neck below it, the pelvis on its spring-damper (or where the
-  // matched frame has it).
+  // 2. Trunk: head on the HMD, neck below it, the pelvis on its spring-damper (or between where
+  // the matched frame has it and where the trunk would put it).
   const TrunkBody trunk_body{rest_offsets_ls_, eye_offset_head_ls_, standing_eye_height_m_,
                              ground_y_m_};
   const TrunkPose trunk =
       trunk_.place(p, trunk_body, dt_s, frame, heading_rotation(hips_heading_ws_), first_step_);
   if (match) {
-    // The hip joints' midpoint on the matched pelvis.
+    // The matched frame's pelvis knows the legs but not this user's head pitch; the trunk's
+    // target (under the neck, with the lean and crouch the head shows) knows the head but not the
+    // legs. Their mix is better held out than either (docs/motion-matching.md, "The pelvis").
     const glm::vec3 mid_hips_ls = 0.5f * (rest_offsets_ls_[index_of(Joint::left_upper_leg)] +
                                           rest_offsets_ls_[index_of(Joint::right_upper_leg)]);
-    trunk_.set_hips(match_out_.pelvis_ws - trunk.hips_rot * mid_hips_ls, trunk.hips_target_ws);
+    const glm::vec3 matched_hips_ws = match_out_.pelvis_ws - trunk.hips_rot * mid_hips_ls;
+    trunk_.set_hips(glm::mix(trunk.hips_target_ws, matched_hips_ws, p.match_pelvis_share),
+                    trunk.hips_target_ws);
   } else {
     trunk_.follow(p, dt_s, trunk.hips_target_ws, first_step_);
     if (first_step_ && p.settle_on_first_tick) {

@@ -132,6 +132,7 @@ TEST(MatchGait, AJumpToAnotherClipIsBlendedNotPopped) {
   for (const float halflife : {0.f, 0.1f}) {
     SolverParams params = SolverParams::match();
     params.match_blend_halflife_s = halflife;
+    params.match_pelvis_share = 1.f;  // the matched pelvis alone: what the inertialization moves
     Matched m(test::kEyeHeightM, params);
     SolveOutput out;
     float largest_jump = 0.f;
@@ -157,21 +158,33 @@ TEST(MatchGait, AJumpToAnotherClipIsBlendedNotPopped) {
   }
 }
 
-TEST(MatchGait, ThePoseScalesWithTheAvatarsEyeHeight) {
-  std::array<float, 2> pelvis_height{};
-  for (int i = 0; i < 2; ++i) {
-    const float eye = i == 0 ? 1.3f : 1.8f;
-    Matched m(eye);
-    SolveOutput out;
-    for (int tick = 0; tick < 30; ++tick) {
-      ASSERT_EQ(m.solver.step(1.f / 60.f, standing_input(0.f, 0.f, 0.f, eye), out), InputError::ok);
-    }
-    pelvis_height[std::size_t(i)] = 0.5f * (out.world[index_of(Joint::left_upper_leg)].position.y +
-                                            out.world[index_of(Joint::right_upper_leg)].position.y);
+// The hip joints' midpoint after 30 standing ticks.
+float standing_pelvis_height(float eye_height_m, float pelvis_share) {
+  SolverParams params = SolverParams::match();
+  params.match_pelvis_share = pelvis_share;
+  Matched m(eye_height_m, params);
+  SolveOutput out;
+  for (int tick = 0; tick < 30; ++tick) {
+    EXPECT_EQ(m.solver.step(1.f / 60.f, standing_input(0.f, 0.f, 0.f, eye_height_m), out),
+              InputError::ok);
   }
-  // The captured pelvis is 0.72 m below 1.63 m eyes: 0.558 of the eye height up.
-  EXPECT_NEAR(pelvis_height[0], 1.3f * (1.f - 0.72f / 1.63f), 1e-3f);
-  EXPECT_NEAR(pelvis_height[1], 1.8f * (1.f - 0.72f / 1.63f), 1e-3f);
+  return 0.5f * (out.world[index_of(Joint::left_upper_leg)].position.y +
+                 out.world[index_of(Joint::right_upper_leg)].position.y);
+}
+
+TEST(MatchGait, ThePoseScalesWithTheAvatarsEyeHeight) {
+  // The matched pelvis alone: the captured pelvis is 0.72 m below 1.63 m eyes, 0.558 of the eye
+  // height up.
+  EXPECT_NEAR(standing_pelvis_height(1.3f, 1.f), 1.3f * (1.f - 0.72f / 1.63f), 1e-3f);
+  EXPECT_NEAR(standing_pelvis_height(1.8f, 1.f), 1.8f * (1.f - 0.72f / 1.63f), 1e-3f);
+}
+
+TEST(MatchGait, TheHipsStandTheirShareOfTheWayFromTheTrunksTargetToTheMatchedPelvis) {
+  const float trunk = standing_pelvis_height(1.63f, 0.f);
+  const float matched = standing_pelvis_height(1.63f, 1.f);
+  ASSERT_GT(std::abs(trunk - matched), 0.01f);  // the two disagree, or the mix shows nothing
+  EXPECT_NEAR(standing_pelvis_height(1.63f, 0.5f), 0.5f * (trunk + matched), 1e-3f);
+  EXPECT_NEAR(standing_pelvis_height(1.63f, 0.25f), trunk + 0.25f * (matched - trunk), 1e-3f);
 }
 
 TEST(MatchGait, AFootLeftFarBehindIsReleasedByEitherGuard) {
@@ -290,7 +303,7 @@ std::uint64_t run_scripted_match() {
 TEST(MatchGait, TenThousandScriptedTicksMatchTheCommittedHash) {
   const std::uint64_t first = run_scripted_match();
   EXPECT_EQ(first, run_scripted_match());
-  constexpr std::uint64_t kExpected = 0xf57189c61dcb00caull;
+  constexpr std::uint64_t kExpected = 0x281731d360e05526ull;
   EXPECT_EQ(first, kExpected) << std::hex << "got 0x" << first;
 }
 

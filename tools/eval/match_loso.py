@@ -131,6 +131,8 @@ def main():
     ap.add_argument("--db-weights", help="embody-eval --db-weights FILE for the match mode")
     ap.add_argument("--manifest", help="file,subject,category CSV (data/mocap/manifest.csv)")
     ap.add_argument("--json", help="write every clip's metrics per mode here")
+    ap.add_argument("--subset", help="a folder of the clips: also print the means over its clips "
+                    "alone (data/mocap/corpus: the 43 clips no preset's parameters were fitted to)")
     args = ap.parse_args()
 
     clips = clips_in(args.clips)
@@ -172,7 +174,7 @@ def main():
         print(f"{label:<18}" + "".join(cells))
     print("\nall clips: solved / captured (cadence: mean |error| / mean captured, steps per minute)")
     print(f"{'mode':<8}{'slide cm/s':>14}{'skate cm/s':>14}{'cadence':>12}{'width cm':>12}"
-          f"{'jitter m/s3':>14}")
+          f"{'jitter m/s3':>14}{'float cm':>10}")
     for mode in args.modes:
         m = lambda key: mean(column(mode, None, key))
         print(f"{mode:<8}"
@@ -180,7 +182,8 @@ def main():
               f"{m('skate_at_captured_contact_cm_s'):7.1f} /{m('captured_speed_at_contact_cm_s'):5.1f}"
               f"{m('cadence_error_spm'):6.1f} /{m('cadence_captured_spm'):4.0f}"
               f"{m('stance_width_solved_cm'):6.1f} /{m('stance_width_captured_cm'):4.1f}"
-              f"{m('jitter_solved_m_s3'):7.0f} /{m('jitter_captured_m_s3'):5.0f}")
+              f"{m('jitter_solved_m_s3'):7.0f} /{m('jitter_captured_m_s3'):5.0f}"
+              f"{m('float_cm'):10.1f}")
     if args.manifest:
         category = {}
         with open(args.manifest) as f:
@@ -195,10 +198,38 @@ def main():
             names = [c for c in lower["statue"] if category[c] == cat]
             print(f"{cat + f' ({len(names)})':<22}" + "".join(
                 f"{mean([lower[m][c] for c in names]):9.1f}" for m in ["statue"] + args.modes))
+        # Cadence where there is a cadence: the locomotion clips in which the captured feet take
+        # steps (the contact rule finds none in the run, whose feet never slow to 0.3 m/s).
+        locomotion = {"walk", "run", "turn", "side/back step"}
+        print("\ncadence on locomotion (walk, run, turn, side/back step clips with captured steps)")
+        for mode in args.modes:
+            rows = [c for s in subjects for c in results[mode][s]
+                    if category[c["clip"]] in locomotion and c["metrics"]["steps_captured"] > 0]
+            error = sum(c["metrics"]["cadence_error_spm"] for c in rows)
+            captured = sum(c["metrics"]["cadence_captured_spm"] for c in rows)
+            solved = sum(c["metrics"]["steps_solved"] for c in rows)
+            steps = sum(c["metrics"]["steps_captured"] for c in rows)
+            print(f"{mode:<8} {len(rows)} clips: mean |error| {error / len(rows):5.1f} of "
+                  f"{captured / len(rows):5.1f} steps/min ({100 * error / captured:3.0f} %); "
+                  f"steps {solved} solved, {steps} captured")
         if "match" in args.modes:
             rest = [c for c in lower["statue"] if category[c] != "dance"]
             wins = sum(lower["match"][c] < lower["statue"][c] for c in rest)
             print(f"match beats the statue on {wins} of {len(rest)} clips that are not dance")
+    if args.subset:
+        names = {os.path.basename(c)[:-4] for c in clips_in([args.subset])}
+        print(f"\nthe {len(names)} clips of {args.subset} alone (each held out as above)")
+        print(f"{'mode':<8}{'lower cm':>10}{'upper cm':>10}{'slide cm/s':>12}{'beats statue':>14}")
+        statue = {c["clip"]: c["metrics"]["mpjpe_lower_cm"]
+                  for s in subjects for c in results["statue"][s]}
+        print(f"{'statue':<8}{mean([statue[n] for n in names if n in statue]):10.1f}")
+        for mode in args.modes:
+            rows = [c for s in subjects for c in results[mode][s] if c["clip"] in names]
+            wins = sum(c["metrics"]["mpjpe_lower_cm"] < statue[c["clip"]] for c in rows)
+            print(f"{mode:<8}{mean([c['metrics']['mpjpe_lower_cm'] for c in rows]):10.1f}"
+                  f"{mean([c['metrics']['mpjpe_upper_cm'] for c in rows]):10.1f}"
+                  f"{mean([c['metrics']['foot_slide_solved_cm_s'] for c in rows]):12.1f}"
+                  f"{wins:>9} / {len(rows)}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=1)

@@ -248,6 +248,10 @@ struct SolverParams {
   // A foot released by a guard (the drift above or the balance test) stays in the air at least
   // this long before the frame may plant it again, seconds.
   float match_guard_swing_s = 0.2f;
+  // The hips stand this share of the way from the trunk's own target (under the neck, leaning
+  // and crouching with the head: trunk.h) to the matched frame's pelvis. In [0, 1]; 1 = the
+  // matched pelvis alone.
+  float match_pelvis_share = 0.5f;
 
   // The paper's values (docs/solver.md, "Readings of the paper").
   static SolverParams seed() { return SolverParams{}; }
