@@ -65,7 +65,7 @@ struct RoleMap {
   int neck = -1, head = -1, head_top = -1, left_eye = -1, right_eye = -1;
   int left_shoulder = -1, right_shoulder = -1, left_elbow = -1, right_elbow = -1;
   int left_wrist = -1, right_wrist = -1;
-  std::vector<int> trunk;  // root ... neck, along the parent chain
+  std::vector<int> trunk;  // where the legs branch off ... neck, along the parent chain
 };
 
 // Joint names in RoleMap order: thighs, knees, ankles, toes, neck, head, shoulders (upper arms),
@@ -110,8 +110,22 @@ RoleMap map_roles(const BvhClip& clip, NamingScheme scheme, const std::string& n
     map.right_eye = clip.find(names.names[17]);
   }
   map.head_top = clip.find(clip.joints[static_cast<std::size_t>(map.head)].name + "_End");
+  // The trunk starts where the legs branch off it (the nearest joint above the neck that is also
+  // above the left thigh), not at the root: a converter's root may sit on the floor (Reallusion's
+  // RL_BoneRoot), and a spine measured along a chain through it would dip to the floor and back.
+  const auto above_thigh = [&](int j) {
+    for (int a = map.left_thigh; a >= 0; a = clip.joints[static_cast<std::size_t>(a)].parent) {
+      if (a == j) {
+        return true;
+      }
+    }
+    return false;
+  };
   for (int j = map.neck; j >= 0; j = clip.joints[static_cast<std::size_t>(j)].parent) {
     map.trunk.insert(map.trunk.begin(), j);
+    if (above_thigh(j)) {
+      break;
+    }
   }
   return map;
 }

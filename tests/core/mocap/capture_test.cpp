@@ -47,6 +47,36 @@ TEST(Capture, SpineAndChestLieAtThirdsOfTheTrunk) {
   EXPECT_NEAR(p[kChest].y, 1.3, 1e-9);
 }
 
+// The tiny clip under a root on the floor, as Reallusion's exports put RL_BoneRoot.
+std::string under_a_floor_root(const std::string& clip) {
+  std::string text = clip;
+  const std::size_t root = text.find("ROOT Hips");
+  text.replace(root, 9,
+               "ROOT Floor\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition "
+               "Zrotation Yrotation Xrotation\nJOINT Hips");
+  text.insert(text.find("MOTION"), "}\n");
+  // Every motion line gains the floor root's six channels, all zero, in front.
+  std::size_t at = text.find('\n', text.find("Frame Time:"));
+  while (at != std::string::npos && at + 1 < text.size()) {
+    text.insert(at + 1, "0 0 0 0 0 0 ");
+    at = text.find('\n', at + 1);
+  }
+  return text;
+}
+
+TEST(Capture, TheTrunkStartsWhereTheLegsBranchOffNotAtAFloorRoot) {
+  const Capture plain = load_capture(parse_bvh(mb_clip_with_tpose(10), "t"), "t");
+  const Capture rooted =
+      load_capture(parse_bvh(under_a_floor_root(mb_clip_with_tpose(10)), "r"), "r");
+  ASSERT_EQ(rooted.joints.size(), plain.joints.size());
+  const JointPositions& p = rooted.joints[0];
+  EXPECT_VEC3_NEAR(glm::vec3(p[kPelvis]), glm::vec3(plain.joints[0][kPelvis]), 1e-6f);
+  // The same thirds of the trunk as without the root (a chain through the floor would put the
+  // spine near it).
+  EXPECT_NEAR(p[kSpine].y, 1.1, 1e-9);
+  EXPECT_NEAR(p[kChest].y, 1.3, 1e-9);
+}
+
 TEST(Capture, HeadsetLooksWhereTheBodyFacesWithEyesAheadOfTheHead) {
   const Capture capture = load_capture(parse_bvh(mb_clip_with_tpose(10), "t"), "t");
   const TrackedTick& tick = capture.tracking[0];
