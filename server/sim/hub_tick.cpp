@@ -1,5 +1,6 @@
 // The hub's tick: the lifecycle of the tick thread, the fixed-rate schedule, and one tick's
 // work (commands, inputs, solve, frames, hand-off). Membership and commands: hub.cpp.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -12,10 +13,6 @@
 #include "sim/proportions.h"
 
 namespace embody::server {
-namespace {
-constexpr int kSearchPhases = 6;  // ticks in the match gait's 0.1 s search interval at 60 Hz
-}  // namespace
-
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -168,9 +165,13 @@ void Hub::solve_room(Room& room, std::uint64_t tick) {
                                       ? core::SolverParams::match()
                                       : core::SolverParams::embody();
       a.solver.set_motion_database(options_.motion_database);
-      // Spread the avatars' searches over the ticks of a search interval (a search costs ~6 ticks'
-      // worth of an avatar's solve; in step they would overrun the tick together).
-      a.solver.set_match_search_phase(static_cast<float>(a.id % kSearchPhases) / kSearchPhases);
+      // Spread the avatars' searches over the ticks of a search interval (a search costs several
+      // ticks' worth of an avatar's solve; in step they would overrun the tick together).
+      const int phases =
+          std::max(1, static_cast<int>(std::lround(params.match_search_interval_s *
+                                                   static_cast<float>(options_.tick_hz))));
+      a.solver.set_match_search_phase(static_cast<float>(a.id % phases) /
+                                      static_cast<float>(phases));
       // The user's own humanoid when a calibrate gave its proportions, else the default one.
       const auto calibrate = [&] {
         return a.proportions ? a.solver.calibrate(
