@@ -126,6 +126,12 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
                      const glm::vec3& left_wrist_ws, const glm::vec3& right_wrist_ws,
                      bool imbalanced, MatchGaitOutput& out) {
   heading_ws_ = hmd_heading(hmd_orientation_ws, heading_ws_);
+  if (searches_ == 0 && count_ == 0) {
+    // The first tick after a reset: the history starts still here, not at the calibration pose
+    // (the user may have moved since; a jump from there would read as a burst of velocity, and
+    // the first search would play frames of a motion nobody made).
+    history_.reset(hmd_ws, heading_ws_, left_wrist_ws, right_wrist_ws);
+  }
   history_.push(dt_s, hmd_ws, heading_ws_, left_wrist_ws, right_wrist_ws);
 
   // Playback: the cursors move through their clips at the database's rate.

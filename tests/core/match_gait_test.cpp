@@ -127,6 +127,30 @@ TEST(MatchGait, TheStageHoldsAPlantedFootsAnkleAndToesWhereItLanded) {
   EXPECT_GT(held_ticks, 150);
 }
 
+TEST(MatchGait, TheFirstTickAfterAResetReadsNoVelocityFromTheCalibrationPose) {
+  // Calibrated standing at the origin; by the first tick the user stands 10 cm to the side, still.
+  // A history running from the calibration pose would read a 6 m/s sideways burst, a motion no
+  // clip has, and drop the legs towards the standing fallback.
+  const MotionDatabaseStorage storage = test::synthetic_database();
+  const MotionDatabase db = storage.view();
+  const SolverParams params = SolverParams::match();
+  const TrackingInput calibration = standing_input();
+  const TrackingInput moved = standing_input(0.1f);
+  MatchGait gait;
+  gait.reset(test::kEyeHeightM, 0.f, calibration.hmd.position_ws, calibration.hmd.orientation_ws,
+             calibration.left_controller.position_ws, calibration.right_controller.position_ws,
+             {glm::vec3(-0.1f, 0.f, 0.f), glm::vec3(0.1f, 0.f, 0.f)});
+  MatchGaitOutput out;
+  float lowest_trust = 1.f;
+  for (int tick = 0; tick < 30; ++tick) {
+    gait.step(db, params, 1.f / 60.f, moved.hmd.position_ws, moved.hmd.orientation_ws,
+              moved.left_controller.position_ws, moved.right_controller.position_ws, false, out);
+    lowest_trust = std::min(lowest_trust, gait.trust());
+  }
+  EXPECT_GT(lowest_trust, 0.9f);
+  EXPECT_LT(gait.frame(), test::kWalkClipStart);  // the standing clip
+}
+
 TEST(MatchGait, AJumpToAnotherClipIsBlendedNotPopped) {
   // Stand, then walk, then stand: every switch of clip is inertialized.
   for (const float halflife : {0.f, 0.1f}) {
@@ -303,7 +327,7 @@ std::uint64_t run_scripted_match() {
 TEST(MatchGait, TenThousandScriptedTicksMatchTheCommittedHash) {
   const std::uint64_t first = run_scripted_match();
   EXPECT_EQ(first, run_scripted_match());
-  constexpr std::uint64_t kExpected = 0x281731d360e05526ull;
+  constexpr std::uint64_t kExpected = 0x278fc37ff124b0cbull;
   EXPECT_EQ(first, kExpected) << std::hex << "got 0x" << first;
 }
 
