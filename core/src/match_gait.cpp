@@ -20,11 +20,12 @@ constexpr float kTrustHalfLifeS = 0.25f;
 // A best match in the played clip this close ahead of or behind the cursor is the same motion:
 // keep playing rather than jump (a jump of a frame or two is only noise).
 constexpr int kNearFrames = 3;
-// How high a released foot rides above the matched one per metre it still has to catch up (m/m):
-// a foot that moves to where the played frame has it steps through the air rather than gliding
-// along the floor. Chosen on the held-out table (docs/motion-matching.md, "Feet, guards and the
-// legs": 0.3, 0.5 and 1.0 tried).
-constexpr float kLiftPerGap = 0.3f;
+// The top of a released foot's arc above the matched foot, per metre of the gap it had to catch up
+// when it was released (m/m): a foot that moves to where the played frame has it steps through the
+// air on 4·top·s·(1 − s), s the share of the gap covered, rather than gliding along the floor; it
+// leaves and meets the floor with no jump. Chosen on the held-out table (docs/motion-matching.md,
+// "Feet, guards and the legs": 0.15, 0.3 and 0.5 tried).
+constexpr float kArcTopPerGap = 0.3f;
 
 glm::vec3 flat(const glm::vec3& v) {
   return {v.x, 0.f, v.z};
@@ -250,6 +251,7 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
     FootLock& foot = feet_[d0 >= d1 ? 0 : 1];
     foot.locked = false;
     foot.offset_ws = foot.lock_ws - target_ws[d0 >= d1 ? 0 : 1];
+    foot.gap_at_release_m = glm::length(flat(foot.offset_ws));
     foot.swing_left_s = p.match_guard_swing_s;
     out.lifted[d0 >= d1 ? 0 : 1] = true;
   }
@@ -265,6 +267,7 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
       if (!contact || drifted) {
         foot.locked = false;
         foot.offset_ws = foot.lock_ws - target_ws[s];
+        foot.gap_at_release_m = glm::length(flat(foot.offset_ws));
         foot.swing_left_s = drifted ? p.match_guard_swing_s : 0.f;
         out.lifted[s] = true;
       }
@@ -281,9 +284,13 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
         foot.offset_ws = glm::vec3(0.f);
         out.landed[s] = true;
       } else {
-        // A foot that still has ground to cover travels through the air, not along the floor.
-        ankle.y += kLiftPerGap * std::sqrt(foot.offset_ws.x * foot.offset_ws.x +
-                                           foot.offset_ws.z * foot.offset_ws.z);
+        // A foot that still has ground to cover travels through the air, not along the floor:
+        // 4·top·s·(1 − s) with s = 1 − gap / gap at release, i.e. 4·top·gap·(gap0 − gap) / gap0.
+        const float gap0 = foot.gap_at_release_m;
+        if (gap0 > 1e-4f) {
+          const float gap = glm::length(flat(foot.offset_ws));
+          ankle.y += 4.f * kArcTopPerGap * gap * std::max(0.f, gap0 - gap) / gap0;
+        }
       }
     }
     const glm::vec3 shift = ankle - target_ws[s];

@@ -264,14 +264,22 @@ TEST(MatchGait, AFootCatchingUpAGapStepsThroughTheAirAndLandsOnTheFloor) {
                                  std::size_t(index_of(Joint::right_foot))};
   const float standing_y = out.world[ankles[0]].position.y;
   float highest_above = 0.f;
+  float largest_rise = 0.f;  // the most an ankle rose in one tick
+  float previous_y[2] = {standing_y, standing_y};
   for (int tick = 0; tick < 180; ++tick) {  // a glide of 1 m over 2 s, then still
     const float z = -std::min(1.f, float(tick) / 120.f);
     ASSERT_EQ(solver.step(1.f / 60.f, standing_input(0.f, z), out), InputError::ok);
-    for (const std::size_t a : ankles) {
-      highest_above = std::max(highest_above, out.world[a].position.y - standing_y);
+    for (std::size_t f = 0; f < 2; ++f) {
+      const float y = out.world[ankles[f]].position.y;
+      highest_above = std::max(highest_above, y - standing_y);
+      largest_rise = std::max(largest_rise, y - previous_y[f]);
+      previous_y[f] = y;
     }
   }
-  EXPECT_GT(highest_above, 0.04f);      // a step clears the floor (0.3 x a gap of 0.3 m: 9 cm)
+  EXPECT_GT(highest_above, 0.04f);  // a step clears the floor (an arc topping 0.3 x its gap)
+  // It rises over several ticks after leaving the floor, an arc, rather than jumping most of the
+  // way to its top at once.
+  EXPECT_LT(largest_rise, 0.75f * highest_above) << largest_rise << " m in one tick";
   for (const std::size_t a : ankles) {  // and both feet are down again where the user stands
     EXPECT_NEAR(out.world[a].position.y, standing_y, 0.01f);
     EXPECT_LT(std::fabs(out.world[a].position.z + 1.f), 0.35f);
@@ -327,7 +335,7 @@ std::uint64_t run_scripted_match() {
 TEST(MatchGait, TenThousandScriptedTicksMatchTheCommittedHash) {
   const std::uint64_t first = run_scripted_match();
   EXPECT_EQ(first, run_scripted_match());
-  constexpr std::uint64_t kExpected = 0x278fc37ff124b0cbull;
+  constexpr std::uint64_t kExpected = 0x863b999a35d76e8full;
   EXPECT_EQ(first, kExpected) << std::hex << "got 0x" << first;
 }
 

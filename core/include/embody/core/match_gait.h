@@ -69,10 +69,11 @@ class MatchGait {
  private:
   struct FootLock {
     bool locked = false;
-    glm::vec3 lock_ws{0.f};      // the planted ankle
-    glm::vec3 lock_toe_ws{0.f};  // and its toe: a planted foot neither slides nor turns
-    glm::vec3 offset_ws{0.f};    // released foot: its distance from the captured one, decaying
-    float swing_left_s = 0.f;    // released by a guard: stays in the air at least this long
+    glm::vec3 lock_ws{0.f};        // the planted ankle
+    glm::vec3 lock_toe_ws{0.f};    // and its toe: a planted foot neither slides nor turns
+    glm::vec3 offset_ws{0.f};      // released foot: its distance from the captured one, decaying
+    float swing_left_s = 0.f;      // released by a guard: stays in the air at least this long
+    float gap_at_release_m = 0.f;  // released foot: the horizontal gap it had to cover, metres
   };
 
   // The played frames, interpolated, averaged.
