@@ -109,9 +109,21 @@ MatchPose MatchGait::source_pose(const MotionDatabase& db) const {
   }
   const float inv = 1.f / float(count_);
   MatchPose mean = scaled(sum, inv);
-  // A foot is on the ground when most candidates have it there.
+  // Each foot's contact: the share of the candidates that have it on the ground.
   mean.contact = {contact[0] * inv, contact[1] * inv};
   return mean;
+}
+
+bool match_foot_down(bool planted, float down_share, float release_share) {
+  // Hysteresis: a foot comes down with the majority of the candidates but goes up only with
+  // `release_share` of them, so it neither patters while they disagree nor skims the floor after
+  // most have landed (held out, docs/motion-matching.md "Feet, guards and the legs").
+  constexpr float kEps = 1e-4f;  // shares are multiples of 1/candidates
+  if (planted) {
+    const float up_share = 1.f - down_share;
+    return !(up_share >= release_share - kEps && up_share > 0.5f + kEps);  // a tie keeps it down
+  }
+  return down_share >= 0.5f - kEps;
 }
 
 // Frames of one clip are consecutive: `a` and `b` (within kNearFrames) are in one clip when their
@@ -260,7 +272,7 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
                                : 0.f;
   for (std::size_t s = 0; s < 2; ++s) {
     FootLock& foot = feet_[s];
-    const bool contact = pose.contact[s] >= 0.5f;
+    const bool contact = match_foot_down(foot.locked, pose.contact[s], p.match_release_share);
     glm::vec3 ankle;
     if (foot.locked) {
       const bool drifted = glm::length(flat(foot.lock_ws - target_ws[s])) > p.match_unlock_m;

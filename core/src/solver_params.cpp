@@ -141,6 +141,7 @@ constexpr SolverParamFloat kFloatFields[] = {
     EMBODY_FLOAT_FIELD(match_unlock_m),
     EMBODY_FLOAT_FIELD(match_guard_swing_s),
     EMBODY_FLOAT_FIELD(match_pelvis_share),
+    EMBODY_FLOAT_FIELD(match_release_share),
     EMBODY_FLOAT_FIELD(hunch_from_hands_gain),
     EMBODY_FLOAT_FIELD(hunch_filter_tau_s),
     EMBODY_FLOAT_FIELD(gait_step_duration_s),
@@ -221,7 +222,8 @@ ParamsError validate(const SolverParams& p) {
       p.leg_slack_ratio > 0.1f || p.trunk_velocity_feedforward > 1.f ||
       p.crouch_max_lean_share >= 1.f || p.elbow_from_controller > 1.f ||
       p.trunk_feedforward_vertical_share > 1.f || p.match_candidates < 1.f ||
-      p.match_candidates > float(kMatchMaxCandidates) || p.match_pelvis_share > 1.f) {
+      p.match_candidates > float(kMatchMaxCandidates) || p.match_pelvis_share > 1.f ||
+      p.match_release_share < 0.5f || p.match_release_share > 1.f) {
     return ParamsError::out_of_range;
   }
   return ParamsError::ok;

@@ -49,6 +49,22 @@ TEST(MatchGait, CalibrationRefusesTheMatchGaitWithoutADatabase) {
   EXPECT_EQ(to_string(CalibrationError::no_motion_database), "no_motion_database");
 }
 
+TEST(MatchGait, AFootComesDownWithHalfTheCandidatesAndGoesUpOnlyWithTheReleaseShare) {
+  // Released: half of the 8 candidates with the foot down plant it, whatever the release share.
+  EXPECT_TRUE(match_foot_down(false, 0.5f, 1.f));
+  EXPECT_FALSE(match_foot_down(false, 0.375f, 1.f));
+  EXPECT_TRUE(match_foot_down(false, 0.5f, 0.75f));
+  // Planted, all must lift it (the default): one candidate down keeps it down.
+  EXPECT_TRUE(match_foot_down(true, 0.125f, 1.f));
+  EXPECT_FALSE(match_foot_down(true, 0.f, 1.f));
+  // Three quarters: 6 of 8 up release it, 5 do not.
+  EXPECT_FALSE(match_foot_down(true, 0.25f, 0.75f));
+  EXPECT_TRUE(match_foot_down(true, 0.375f, 0.75f));
+  // A half: the majority up releases it, a tie keeps it down.
+  EXPECT_FALSE(match_foot_down(true, 0.375f, 0.5f));
+  EXPECT_TRUE(match_foot_down(true, 0.5f, 0.5f));
+}
+
 TEST(MatchGait, StandingPlaysTheStandingClipWithBothFeetPlanted) {
   Matched m;
   SolveOutput out;
@@ -247,8 +263,8 @@ TEST(MatchGait, AFootLeftFarBehindIsReleasedByEitherGuard) {
   }
 }
 
-// The drift guard releases a foot left 0.3 m behind: it catches up through the air (lifted by
-// kLiftPerGap of the gap still to cover), not along the floor, and lands back on it.
+// The drift guard releases a foot left 0.3 m behind: it catches up through the air (an arc topping
+// at kArcTopPerGap of its gap), not along the floor, and lands back on it.
 TEST(MatchGait, AFootCatchingUpAGapStepsThroughTheAirAndLandsOnTheFloor) {
   MotionDatabaseBuilder builder;
   test::add_synthetic_clip(test::synthetic_walk(0.f, 0.f, 2.f), builder);  // standing only
@@ -335,7 +351,7 @@ std::uint64_t run_scripted_match() {
 TEST(MatchGait, TenThousandScriptedTicksMatchTheCommittedHash) {
   const std::uint64_t first = run_scripted_match();
   EXPECT_EQ(first, run_scripted_match());
-  constexpr std::uint64_t kExpected = 0x863b999a35d76e8full;
+  constexpr std::uint64_t kExpected = 0x07658f1a6fa141d7ull;
   EXPECT_EQ(first, kExpected) << std::hex << "got 0x" << first;
 }
 

@@ -96,6 +96,40 @@ def statue_lower_cm(dump_path):
     return result
 
 
+def moving_steps(dump_path):
+    """Per clip: steps of the captured and the solved ankles, each a run of at least 5 ticks in
+    which an ankle moves horizontally faster than 0.5 m/s (continuing while above 0.25 m/s) and
+    covers 10 cm or more; from an embody-eval --dump at 60 Hz. Unlike the contact rule it needs no
+    floor, so it sees the captured steps the contact rule misses on a sloping capture floor."""
+    rows = {}
+    with open(dump_path) as f:
+        for row in csv.DictReader(f):
+            rows.setdefault(row["clip"], []).append(row)
+    result = {}
+    for clip, ticks in rows.items():
+        counts = {}
+        for who in ("cap", "sol"):
+            n = 0
+            for side in ("left", "right"):
+                xz = [(float(r[f"{who}_{side}Ankle_x"]), float(r[f"{who}_{side}Ankle_z"]))
+                      for r in ticks]
+                speed = [0.0] + [60.0 * math.dist(xz[i], xz[i - 1]) for i in range(1, len(xz))]
+                i = 0
+                while i < len(speed):
+                    if speed[i] <= 0.5:
+                        i += 1
+                        continue
+                    j, covered = i, 0.0
+                    while j < len(speed) and speed[j] > 0.25:
+                        covered += speed[j] / 60.0
+                        j += 1
+                    n += j - i >= 5 and covered >= 0.1
+                    i = j
+            counts[who] = n
+        result[clip] = counts
+    return result
+
+
 def run(eval_path, mode, clips, db_paths, subject, tick_hz, extra, db_weights=None, dump=None):
     with tempfile.NamedTemporaryFile(suffix=".json", delete=False) as f:
         out = f.name
@@ -121,6 +155,37 @@ def mean(values):
     return sum(values) / len(values) if values else float("nan")
 
 
+def nested(args, clips, subjects):
+    """Leave one subject out around the choice of one parameter (--nested FIELD=V1,V2,...)."""
+    field, _, values = args.nested.partition("=")
+    values = [float(v) for v in values.split(",") if v]
+    if not field or not values:
+        sys.exit("match_loso: --nested wants FIELD=V1,V2,... (e.g. match_pelvis_share=0,0.5,1)")
+    lower = {}  # value -> subject -> [lower-body MPJPE per clip]
+    for value in values:
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump({field: value}, f)
+            params = f.name
+        lower[value] = {}
+        for subject in subjects:
+            held = [c for c in clips if subject_of(c) == subject]
+            rows = run(args.eval, "match", held, args.clips, subject, args.tick_hz,
+                       ["--params", params], args.db_weights)
+            lower[value][subject] = [c["metrics"]["mpjpe_lower_cm"] for c in rows]
+        os.unlink(params)
+    every = lambda value, keep: [x for s in subjects if keep(s) for x in lower[value][s]]
+    print(f"lower-body MPJPE, cm, all {sum(len(lower[values[0]][s]) for s in subjects)} clips "
+          f"held out, {field} fixed:")
+    for value in values:
+        print(f"  {value:g}: {mean(every(value, lambda s: True)):.2f}")
+    chosen = []
+    for subject in subjects:
+        best = min(values, key=lambda v: mean(every(v, lambda s: s != subject)))
+        chosen += lower[best][subject]
+        print(f"  fold {subject}: the other subjects choose {best:g}")
+    print(f"  chosen fold by fold: {mean(chosen):.2f}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--eval", required=True, help="the embody-eval binary")
@@ -131,26 +196,42 @@ def main():
     ap.add_argument("--db-weights", help="embody-eval --db-weights FILE for the match mode")
     ap.add_argument("--manifest", help="file,subject,category CSV (data/mocap/manifest.csv)")
     ap.add_argument("--json", help="write every clip's metrics per mode here")
+    ap.add_argument("--nested", metavar="FIELD=V1,V2,...",
+                    help="choose a SolverParams field of the match mode fold by fold: for each "
+                    "held-out subject, the value with the lowest lower-body MPJPE over the other "
+                    "subjects' held-out clips; prints each fold's choice and the figure with it "
+                    "(nothing else)")
     ap.add_argument("--subset", help="a folder of the clips: also print the means over its clips "
                     "alone (data/mocap/corpus: the 43 clips no preset's parameters were fitted to)")
     args = ap.parse_args()
 
     clips = clips_in(args.clips)
     subjects = sorted({subject_of(c) for c in clips})
+    if args.nested:
+        nested(args, clips, subjects)
+        return
     extra = ["--params", args.params] if args.params else []
     results = {m: {} for m in args.modes}  # mode -> subject -> [clip json]
     results["statue"] = {}
     dump = tempfile.NamedTemporaryFile(suffix=".csv", delete=False).name
+    match_dump = tempfile.NamedTemporaryFile(suffix=".csv", delete=False).name
     for subject in subjects:
         held = [c for c in clips if subject_of(c) == subject]
         for i, mode in enumerate(args.modes):
             results[mode][subject] = run(args.eval, mode, held, args.clips, subject, args.tick_hz,
-                                         extra, args.db_weights, dump if i == 0 else None)
+                                         extra, args.db_weights,
+                                         dump if i == 0 else match_dump if mode == "match" else None)
+        if "match" in args.modes and args.tick_hz == 60.0:
+            steps = moving_steps(dump if args.modes[0] == "match" else match_dump)
+            for c in results["match"][subject]:
+                c["metrics"]["moving_steps_captured"] = steps[c["clip"]]["cap"]
+                c["metrics"]["moving_steps_solved"] = steps[c["clip"]]["sol"]
         statue = statue_lower_cm(dump)
         results["statue"][subject] = [
             {"clip": c["clip"], "metrics": {"mpjpe_lower_cm": statue[c["clip"]]}}
             for c in results[args.modes[0]][subject]]
     os.unlink(dump)
+    os.unlink(match_dump)
 
     def column(mode, subject, key):
         rows = results[mode][subject] if subject else [
@@ -212,6 +293,17 @@ def main():
             print(f"{mode:<8} {len(rows)} clips: mean |error| {error / len(rows):5.1f} of "
                   f"{captured / len(rows):5.1f} steps/min ({100 * error / captured:3.0f} %); "
                   f"steps {solved} solved, {steps} captured")
+        if "match" in args.modes and args.tick_hz == 60.0:
+            print("match's steps on locomotion counted from the ankles' motion (runs of >= 5 ticks "
+                  "above 0.5 m/s covering >= 10 cm), solved / captured:")
+            for subject in subjects:
+                rows = [c for c in results["match"][subject] if category[c["clip"]] in locomotion]
+                if rows:
+                    same = sum(c["metrics"]["moving_steps_solved"] ==
+                               c["metrics"]["moving_steps_captured"] for c in rows)
+                    print(f"  {subject}: {sum(c['metrics']['moving_steps_solved'] for c in rows)} / "
+                          f"{sum(c['metrics']['moving_steps_captured'] for c in rows)} in "
+                          f"{len(rows)} clips ({same} with the same count)")
         if "match" in args.modes:
             rest = [c for c in lower["statue"] if category[c] != "dance"]
             wins = sum(lower["match"][c] < lower["statue"][c] for c in rest)

@@ -41,6 +41,12 @@ struct MatchGaitOutput {
   std::array<bool, 2> landed{};                 // this tick the foot was planted
 };
 
+// Whether a foot is on the ground this tick, by the candidates' vote: a released foot comes down
+// once at least half of them have it down; a planted one goes up only once a share
+// `release_share` of them (more than half) have it up. `down_share`: the share of the candidates
+// with the foot down, in [0, 1]; `release_share` in [0.5, 1] (SolverParams::match_release_share).
+bool match_foot_down(bool planted, float down_share, float release_share);
+
 class MatchGait {
  public:
   // Starts over: a still history at the standing pose, feet at `ankles_ws`, no frame yet (the

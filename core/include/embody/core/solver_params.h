@@ -252,6 +252,10 @@ struct SolverParams {
   // and crouching with the head: trunk.h) to the matched frame's pelvis. In [0, 1]; 1 = the
   // matched pelvis alone.
   float match_pelvis_share = 0.5f;
+  // A planted foot is released once at least this share of the playing candidates (and more than
+  // half) has it off the ground; a released one is planted once half of them have it on. In
+  // [0.5, 1]; 1 = all of them.
+  float match_release_share = 1.f;
 
   // The paper's values (docs/solver.md, "Readings of the paper").
   static SolverParams seed() { return SolverParams{}; }
