@@ -6,12 +6,13 @@
 // avatar's feet, and plays each on from there between searches; the pose is their mean (from a
 // few minutes of capture one frame is a noisy guess, the mean of a few is a better one). A jump to
 // another frame is inertialized: the difference between the old and the new pose decays with a
-// half-life instead of popping. A foot the captured frame has on the ground is planted where it is
-// and held there (the legs' IK reaches it: no sliding) until the frame lifts it, it drifts too far
-// from where the captured frame has it, or the paper's balance test says the body has left its
-// support (Algorithm 1's θ > trigger with both feet planted), which releases the foot farther from
-// its captured spot. Everything is scaled by the avatar's standing eye height and turned to the
-// HMD's heading.
+// half-life instead of popping. A foot half the candidates have on the ground is planted where it
+// is and held there (the legs' IK reaches it: no sliding) until they all lift it
+// (match_foot_down), it drifts too far from where they have it, or the paper's balance test says
+// the body has left its support (Algorithm 1's θ > trigger with both feet planted), which releases
+// the foot farther from its captured spot; a released foot catches up on an arc through the air.
+// The hips stand between the matched pelvis and the trunk's own target (BodySolver). Everything is
+// scaled by the avatar's standing eye height and turned to the HMD's heading.
 //
 // One per avatar (BodySolver owns it); the database is shared. step() never allocates.
 #pragma once
