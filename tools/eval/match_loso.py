@@ -65,14 +65,19 @@ def heading(qw, qx, qy, qz, previous):
     return math.atan2(-fx, -fz)
 
 
-def statue_lower_cm(dump_path):
-    """Per clip: the statue's lower-body MPJPE (cm) from an embody-eval --dump."""
+def dump_by_clip(dump_path):
+    """An embody-eval --dump's rows (dicts by column), per clip, in tick order."""
     rows = {}
     with open(dump_path) as f:
         for row in csv.DictReader(f):
             rows.setdefault(row["clip"], []).append(row)
+    return rows
+
+
+def statue_lower_cm(dump_path):
+    """Per clip: the statue's lower-body MPJPE (cm) from an embody-eval --dump."""
     result = {}
-    for clip, ticks in rows.items():
+    for clip, ticks in dump_by_clip(dump_path).items():
         first = ticks[0]
         hmd0 = [float(first["hmd_" + a]) for a in "xyz"]
         q = lambda r: [float(r["hmd_q" + a]) for a in "wxyz"]
@@ -101,12 +106,8 @@ def moving_steps(dump_path):
     which an ankle moves horizontally faster than 0.5 m/s (continuing while above 0.25 m/s) and
     covers 10 cm or more; from an embody-eval --dump at 60 Hz. Unlike the contact rule it needs no
     floor, so it sees the captured steps the contact rule misses on a sloping capture floor."""
-    rows = {}
-    with open(dump_path) as f:
-        for row in csv.DictReader(f):
-            rows.setdefault(row["clip"], []).append(row)
     result = {}
-    for clip, ticks in rows.items():
+    for clip, ticks in dump_by_clip(dump_path).items():
         counts = {}
         for who in ("cap", "sol"):
             n = 0
