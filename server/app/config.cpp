@@ -1,5 +1,7 @@
 #include "app/config.h"
 
+#include <arpa/inet.h>
+
 #include <charconv>
 #include <cstdlib>
 #include <fstream>
@@ -217,11 +219,27 @@ std::string json_to_text(const nlohmann::json& v) {
 
 }  // namespace
 
+namespace {
+// An IP literal (v4 or v6) or "localhost": what the listener can bind without a resolver.
+bool is_bindable_address(const std::string& address) {
+  if (address == "localhost") {
+    return true;
+  }
+  unsigned char buffer[16];
+  return inet_pton(AF_INET, address.c_str(), buffer) == 1 ||
+         inet_pton(AF_INET6, address.c_str(), buffer) == 1;
+}
+}  // namespace
+
 bool is_loopback_address(const std::string& address) {
   return address == "localhost" || address == "::1" || address.rfind("127.", 0) == 0;
 }
 
 void Config::validate() const {
+  if (!is_bindable_address(listen)) {
+    throw ConfigError("--listen must be an IP address or localhost, not '" + listen +
+                      "' (the port is --port)");
+  }
   if (tick_hz < 30 || tick_hz > 120)
     throw ConfigError("--tick-hz must be within 30..120");
   if (gait != "auto" && gait != "match" && gait != "rules")

@@ -69,6 +69,24 @@ TEST(Config, PublicListenNeedsASecretOrAnExplicitOverride) {
   EXPECT_NO_THROW(load_config(4, insecure, no_env).validate());
 }
 
+TEST(Config, TheListenAddressIsAnAddressWithoutAPort) {
+  for (const char* address : {"127.0.0.1", "::1", "localhost"}) {
+    const char* argv[] = {"embody-server", "--listen", address};
+    EXPECT_NO_THROW(load_config(3, argv, no_env).validate()) << address;
+  }
+  const char* with_port[] = {"embody-server", "--listen", "127.0.0.1:8080"};
+  try {
+    load_config(3, with_port, no_env).validate();
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "--listen must be an IP address or localhost, not '127.0.0.1:8080' (the port is "
+              "--port)");
+  }
+  const char* name[] = {"embody-server", "--listen", "example.org"};
+  EXPECT_THROW(load_config(3, name, no_env).validate(), ConfigError);
+}
+
 TEST(Config, HelpNamesEveryEnvironmentVariable) {
   const std::string help = config_help();
   EXPECT_NE(help.find("EMBODY_TOKEN_SECRET"), std::string::npos);
