@@ -3,15 +3,11 @@
 
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <cmath>
-#include <filesystem>
 #include <map>
 #include <mutex>
 #include <set>
 
-#include "embody/motion_db/capture_database.h"
 #include "embody/proto/binary.h"
 #include "embody/proto/text.h"
 #include "sim/recording.h"
@@ -312,96 +308,6 @@ TEST(Hub, ParallelSolveGivesTheSameFramesAsOneThread) {
     return hashes;
   };
   EXPECT_EQ(run(1), run(2));
-}
-
-TEST(Recording, ARecordedRoomReplaysToBitIdenticalFrames) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("embody-recording-test-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  {
-    Metrics metrics;
-    HubOptions options;
-    options.solve_threads = 1;
-    options.record_dir = dir.string();
-    Hub hub(options, metrics);
-    std::shared_ptr<AvatarSlot> a, b;
-    hub.join({"rec", "a", {}}, {}, a);
-    for (std::uint32_t t = 0; t < 200; ++t) {
-      if (t == 50)
-        hub.join({"rec", "b", {}}, {}, b);
-      if (t == 100)
-        hub.calibrate(a, proto::CalibrateMessage{std::nullopt, 90.f, std::nullopt});
-      if (t == 60) {
-        // b wears a humanoid of its own: the recording must carry it for the frames to match.
-        proto::CalibrateMessage shaped;
-        shaped.proportions =
-            proto::Proportions{0.93f, 0.865f, 0.82f, 0.815f, 0.52f, 0.28f, 0.04f, 0.25f,
-                               0.2f,  0.22f,  0.15f, 0.11f,  0.15f, 0.05f, 0.4f,  0.35f};
-        hub.calibrate(b, shaped);
-      }
-      if (t == 150)
-        hub.leave(b);
-      if (t % 2 == 0)
-        a->post(standing(t + 1, 0.f));
-      if (b && t > 50 && t < 150)
-        b->post(standing(t + 1, 1.f));
-      hub.run_tick(t);
-    }
-    hub.stop();
-  }
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::directory_iterator(dir))
-    files.push_back(e.path());
-  ASSERT_EQ(files.size(), 1u);
-  const ReplayResult r = replay_recording(files[0].string(), "");
-  EXPECT_TRUE(r.error.empty()) << r.error;
-  EXPECT_EQ(r.ticks, 200u);
-  EXPECT_EQ(r.frames, 200u);
-  EXPECT_EQ(r.mismatches, 0u);
-  std::filesystem::remove_all(dir);
-}
-
-// A room recorded with the match gait: its frames come back bit for bit only when the replay has
-// the same database, so the recording really ran the match gait (and the replay can check it).
-TEST(Recording, AMatchGaitRoomReplaysWithTheSameDatabaseOnly) {
-  const core::MotionDatabaseStorage storage =
-      motion_db::build_motion_database({EMBODY_MOCAP_DIR}, {}, 60.0);
-  const core::MotionDatabase db = storage.view();
-  ASSERT_TRUE(core::valid(db));
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("embody-match-recording-test-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  {
-    Metrics metrics;
-    HubOptions options;
-    options.solve_threads = 1;
-    options.record_dir = dir.string();
-    options.motion_database = &db;
-    Hub hub(options, metrics);
-    EXPECT_NE(hub.rooms_json().find("\"gait\":\"match\""), std::string::npos);
-    std::shared_ptr<AvatarSlot> a;
-    hub.join({"rec", "a", {}}, {}, a);
-    for (std::uint32_t t = 0; t < 240; ++t) {
-      a->post(standing(t + 1, 0.f));  // walks forward 0.12 m/s
-      hub.run_tick(t);
-    }
-    hub.stop();
-  }
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::directory_iterator(dir))
-    files.push_back(e.path());
-  ASSERT_EQ(files.size(), 1u);
-  const ReplayResult same = replay_recording(files[0].string(), "", false, &db);
-  EXPECT_TRUE(same.error.empty()) << same.error;
-  EXPECT_EQ(same.frames, 240u);
-  EXPECT_EQ(same.mismatches, 0u);
-  const ReplayResult rules = replay_recording(files[0].string(), "");
-  EXPECT_GT(rules.mismatches, 0u);  // the rule gait solves other legs
-  std::filesystem::remove_all(dir);
-  Metrics metrics;
-  EXPECT_NE(Hub(HubOptions{}, metrics).rooms_json().find("\"gait\":\"rules\""), std::string::npos);
 }
 
 }  // namespace

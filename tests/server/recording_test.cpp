@@ -11,6 +11,7 @@
 #include <map>
 #include <vector>
 
+#include "embody/motion_db/capture_database.h"
 #include "sim/hub.h"
 
 namespace embody::server {
@@ -33,6 +34,32 @@ std::filesystem::path fresh_dir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+// A one-thread hub recording into `dir`.
+HubOptions recording_into(const std::filesystem::path& dir) {
+  HubOptions options;
+  options.solve_threads = 1;
+  options.record_dir = dir.string();
+  return options;
+}
+
+// The files a recording hub wrote into `dir`.
+std::vector<std::filesystem::path> files_in(const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    files.push_back(e.path());
+  return files;
+}
+
+// A pose at x walking forward (-Z) at 0.12 m/s, controllers at the sides.
+proto::PoseMessage walking(std::uint32_t seq, float x) {
+  proto::PoseMessage p = standing(seq);
+  for (auto& device : p.devices)
+    device.position_ws.x += x;
+  for (auto& device : p.devices)
+    device.position_ws.z -= 0.002f * static_cast<float>(seq);
+  return p;
 }
 
 std::map<std::uint16_t, RecordEvent> joins_in(const std::string& path) {
@@ -103,9 +130,7 @@ TEST(Recording, TheJoinsAvatarIsRecordedAndReadBackForTheReplay) {
   std::uint16_t ana = 0, bob = 0;
   {
     Metrics metrics;
-    HubOptions options;
-    options.solve_threads = 1;
-    options.record_dir = dir.string();
+    HubOptions options = recording_into(dir);
     Hub hub(options, metrics);
     std::shared_ptr<AvatarSlot> a, b;
     proto::BodyProfile tall;
@@ -121,9 +146,7 @@ TEST(Recording, TheJoinsAvatarIsRecordedAndReadBackForTheReplay) {
     }
     hub.stop();
   }
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::directory_iterator(dir))
-    files.push_back(e.path());
+  const std::vector<std::filesystem::path> files = files_in(dir);
   ASSERT_EQ(files.size(), 1u);
 
   auto joins = joins_in(files[0].string());
@@ -217,6 +240,82 @@ TEST(Recording, AHeaderWithARoomThatIsNotAnIdentifierIsRefused) {
   EXPECT_FALSE(reader.open(path, error));
   EXPECT_NE(error.find("bad header"), std::string::npos) << error;
   std::filesystem::remove_all(dir);
+}
+
+TEST(Recording, ARecordedRoomReplaysToBitIdenticalFrames) {
+  const auto dir = fresh_dir("embody-recording-test");
+  {
+    Metrics metrics;
+    HubOptions options = recording_into(dir);
+    Hub hub(options, metrics);
+    std::shared_ptr<AvatarSlot> a, b;
+    hub.join({"rec", "a", {}}, {}, a);
+    for (std::uint32_t t = 0; t < 200; ++t) {
+      if (t == 50)
+        hub.join({"rec", "b", {}}, {}, b);
+      if (t == 100)
+        hub.calibrate(a, proto::CalibrateMessage{std::nullopt, 90.f, std::nullopt});
+      if (t == 60) {
+        // b wears a humanoid of its own: the recording must carry it for the frames to match.
+        proto::CalibrateMessage shaped;
+        shaped.proportions =
+            proto::Proportions{0.93f, 0.865f, 0.82f, 0.815f, 0.52f, 0.28f, 0.04f, 0.25f,
+                               0.2f,  0.22f,  0.15f, 0.11f,  0.15f, 0.05f, 0.4f,  0.35f};
+        hub.calibrate(b, shaped);
+      }
+      if (t == 150)
+        hub.leave(b);
+      if (t % 2 == 0)
+        a->post(walking(t + 1, 0.f));
+      if (b && t > 50 && t < 150)
+        b->post(walking(t + 1, 1.f));
+      hub.run_tick(t);
+    }
+    hub.stop();
+  }
+  const std::vector<std::filesystem::path> files = files_in(dir);
+  ASSERT_EQ(files.size(), 1u);
+  const ReplayResult r = replay_recording(files[0].string(), "");
+  EXPECT_TRUE(r.error.empty()) << r.error;
+  EXPECT_EQ(r.ticks, 200u);
+  EXPECT_EQ(r.frames, 200u);
+  EXPECT_EQ(r.mismatches, 0u);
+  std::filesystem::remove_all(dir);
+}
+
+// A room recorded with the match gait: its frames come back bit for bit only when the replay has
+// the same database, so the recording really ran the match gait (and the replay can check it).
+TEST(Recording, AMatchGaitRoomReplaysWithTheSameDatabaseOnly) {
+  const core::MotionDatabaseStorage storage =
+      motion_db::build_motion_database({EMBODY_MOCAP_DIR}, {}, 60.0);
+  const core::MotionDatabase db = storage.view();
+  ASSERT_TRUE(core::valid(db));
+  const auto dir = fresh_dir("embody-match-recording-test");
+  {
+    Metrics metrics;
+    HubOptions options = recording_into(dir);
+    options.motion_database = &db;
+    Hub hub(options, metrics);
+    EXPECT_NE(hub.rooms_json().find("\"gait\":\"match\""), std::string::npos);
+    std::shared_ptr<AvatarSlot> a;
+    hub.join({"rec", "a", {}}, {}, a);
+    for (std::uint32_t t = 0; t < 240; ++t) {
+      a->post(walking(t + 1, 0.f));  // walks forward 0.12 m/s
+      hub.run_tick(t);
+    }
+    hub.stop();
+  }
+  const std::vector<std::filesystem::path> files = files_in(dir);
+  ASSERT_EQ(files.size(), 1u);
+  const ReplayResult same = replay_recording(files[0].string(), "", false, &db);
+  EXPECT_TRUE(same.error.empty()) << same.error;
+  EXPECT_EQ(same.frames, 240u);
+  EXPECT_EQ(same.mismatches, 0u);
+  const ReplayResult rules = replay_recording(files[0].string(), "");
+  EXPECT_GT(rules.mismatches, 0u);  // the rule gait solves other legs
+  std::filesystem::remove_all(dir);
+  Metrics metrics;
+  EXPECT_NE(Hub(HubOptions{}, metrics).rooms_json().find("\"gait\":\"rules\""), std::string::npos);
 }
 
 }  // namespace
