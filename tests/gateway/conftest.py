@@ -39,8 +39,11 @@ def pytest_addoption(parser):
                      help="path to the nginx binary (Debian package nginx)")
 
 
-class Gateway:
+class Gateway(HARNESS.LoggedProcess):
     """nginx with the gateway configuration, on a free 127.0.0.1 port, in a private prefix."""
+
+    stop_signal = signal.SIGQUIT  # graceful: workers finish, then exit
+    stop_timeout_s = 5
 
     def __init__(self, nginx, upstreams):
         self.dir = tempfile.TemporaryDirectory(prefix="embody-gateway-")
@@ -73,19 +76,6 @@ class Gateway:
     def base_url(self):
         return f"ws://127.0.0.1:{self.port}"
 
-    def log_text(self):
-        self.log.flush()
-        return self.log_path.read_text(errors="replace")
-
-    def stop(self):
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGQUIT)  # graceful: workers finish, then exit
-            try:
-                self.proc.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-        self.log.close()
 
 
 @pytest.fixture

@@ -27,7 +27,28 @@ def free_port():
         return sock.getsockname()[1]
 
 
-class Server:
+class LoggedProcess:
+    """A child process (self.proc) whose output goes to self.log, a file at self.log_path; stop()
+    sends stop_signal, waits stop_timeout_s, then kills it."""
+    stop_signal = signal.SIGTERM
+    stop_timeout_s = 6
+
+    def log_text(self):
+        self.log.flush()
+        return self.log_path.read_text(errors="replace")
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.send_signal(self.stop_signal)
+            try:
+                self.proc.wait(timeout=self.stop_timeout_s)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self.log.close()
+
+
+class Server(LoggedProcess):
     def __init__(self, binary, args, env=None):
         self.dir = tempfile.TemporaryDirectory(prefix="embody-e2e-")
         port_file = pathlib.Path(self.dir.name) / "port"
@@ -80,19 +101,6 @@ class Server:
             values[name] = float(value)
         return values
 
-    def log_text(self):
-        self.log.flush()
-        return self.log_path.read_text(errors="replace")
-
-    def stop(self):
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGTERM)
-            try:
-                self.proc.wait(timeout=6)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-        self.log.close()
 
 
 @pytest.fixture
