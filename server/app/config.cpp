@@ -217,9 +217,6 @@ std::string json_to_text(const nlohmann::json& v) {
   return v.dump();
 }
 
-}  // namespace
-
-namespace {
 // An IP literal (v4 or v6) or "localhost": what the listener can bind without a resolver.
 bool is_bindable_address(const std::string& address) {
   if (address == "localhost") {
