@@ -1,7 +1,6 @@
 // Google Benchmark of the whole per-avatar tick (BodySolver::step) over a scripted session, for 1,
 // 64 and 4,096 avatars. Reports ns_per_avatar_tick. bench/README.md has the figures.
 #include <algorithm>
-#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -58,8 +57,8 @@ void run_avatar_ticks(benchmark::State& state, const core::SolverParams& params,
     solvers[std::size_t(a)].set_motion_database(database);
     // As the server does (server/sim/hub_tick.cpp): the avatars' searches spread over the ticks of
     // the search interval by id, not all on one tick.
-    const int phases = std::max(1, int(std::lround(params.match_search_interval_s / bench::kDt)));
-    solvers[std::size_t(a)].set_match_search_phase(float(a % phases) / float(phases));
+    solvers[std::size_t(a)].set_match_search_phase(
+        core::match_search_phase(a, params.match_search_interval_s, bench::kDt));
     if (solvers[std::size_t(a)].calibrate(core::BodyProfile{}, params,
                                           session[std::size_t(phase[std::size_t(a)])]) !=
         core::CalibrationError::ok) {

@@ -126,6 +126,18 @@ bool match_foot_down(bool planted, float down_share, float release_share) {
   return down_share >= 0.5f - kEps;
 }
 
+float match_search_phase(int index, float search_interval_s, float tick_s) {
+  const int phases = std::max(1, int(std::lround(search_interval_s / tick_s)));
+  return float(index % phases) / float(phases);
+}
+
+void MatchGait::release(FootLock& foot, const glm::vec3& target_ws, float swing_s) {
+  foot.locked = false;
+  foot.offset_ws = foot.lock_ws - target_ws;
+  foot.gap_at_release_m = glm::length(flat(foot.offset_ws));
+  foot.swing_left_s = swing_s;
+}
+
 // Frames of one clip are consecutive: `a` and `b` (within kNearFrames) are in one clip when their
 // frames left agree.
 bool same_clip_near(const MotionDatabase& db, int a, int b) {
@@ -260,12 +272,9 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
     // feet down, so one must step: the one farther from where the captured frame has it.
     const float d0 = glm::length(flat(feet_[0].lock_ws - target_ws[0]));
     const float d1 = glm::length(flat(feet_[1].lock_ws - target_ws[1]));
-    FootLock& foot = feet_[d0 >= d1 ? 0 : 1];
-    foot.locked = false;
-    foot.offset_ws = foot.lock_ws - target_ws[d0 >= d1 ? 0 : 1];
-    foot.gap_at_release_m = glm::length(flat(foot.offset_ws));
-    foot.swing_left_s = p.match_guard_swing_s;
-    out.lifted[d0 >= d1 ? 0 : 1] = true;
+    const std::size_t farther = d0 >= d1 ? 0 : 1;
+    release(feet_[farther], target_ws[farther], p.match_guard_swing_s);
+    out.lifted[farther] = true;
   }
   const float foot_decay = p.match_foot_halflife_s > 0.f
                                ? exp_of_nonpositive(-kLn2 * dt_s / p.match_foot_halflife_s)
@@ -277,10 +286,7 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
     if (foot.locked) {
       const bool drifted = glm::length(flat(foot.lock_ws - target_ws[s])) > p.match_unlock_m;
       if (!contact || drifted) {
-        foot.locked = false;
-        foot.offset_ws = foot.lock_ws - target_ws[s];
-        foot.gap_at_release_m = glm::length(flat(foot.offset_ws));
-        foot.swing_left_s = drifted ? p.match_guard_swing_s : 0.f;
+        release(foot, target_ws[s], drifted ? p.match_guard_swing_s : 0.f);
         out.lifted[s] = true;
       }
     }

@@ -1,6 +1,5 @@
 // The hub's tick: the lifecycle of the tick thread, the fixed-rate schedule, and one tick's
 // work (commands, inputs, solve, frames, hand-off). Membership and commands: hub.cpp.
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -167,11 +166,8 @@ void Hub::solve_room(Room& room, std::uint64_t tick) {
       a.solver.set_motion_database(options_.motion_database);
       // Spread the avatars' searches over the ticks of a search interval (a search costs several
       // ticks' worth of an avatar's solve; in step they would overrun the tick together).
-      const int phases =
-          std::max(1, static_cast<int>(std::lround(params.match_search_interval_s *
-                                                   static_cast<float>(options_.tick_hz))));
-      a.solver.set_match_search_phase(static_cast<float>(a.id % phases) /
-                                      static_cast<float>(phases));
+      a.solver.set_match_search_phase(core::match_search_phase(
+          a.id, params.match_search_interval_s, 1.f / static_cast<float>(options_.tick_hz)));
       // The user's own humanoid when a calibrate gave its proportions, else the default one.
       const auto calibrate = [&] {
         return a.proportions ? a.solver.calibrate(

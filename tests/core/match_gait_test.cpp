@@ -65,6 +65,16 @@ TEST(MatchGait, AFootComesDownWithHalfTheCandidatesAndGoesUpOnlyWithTheReleaseSh
   EXPECT_TRUE(match_foot_down(true, 0.5f, 0.5f));
 }
 
+TEST(MatchGait, ManyAvatarsSearchPhasesSpreadOverTheTicksOfOneInterval) {
+  // 0.1 s at 60 Hz is 6 ticks: avatars 0..5 take a sixth each, the seventh starts over.
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_FLOAT_EQ(match_search_phase(i, 0.1f, 1.f / 60.f), float(i) / 6.f);
+  }
+  EXPECT_FLOAT_EQ(match_search_phase(6, 0.1f, 1.f / 60.f), 0.f);
+  EXPECT_FLOAT_EQ(match_search_phase(8, 0.1f, 1.f / 90.f), 8.f / 9.f);  // 9 ticks at 90 Hz
+  EXPECT_FLOAT_EQ(match_search_phase(5, 0.001f, 1.f / 60.f), 0.f);      // under a tick: one phase
+}
+
 TEST(MatchGait, StandingPlaysTheStandingClipWithBothFeetPlanted) {
   Matched m;
   SolveOutput out;

@@ -48,6 +48,11 @@ struct MatchGaitOutput {
 // with the foot down, in [0, 1]; `release_share` in [0.5, 1] (SolverParams::match_release_share).
 bool match_foot_down(bool planted, float down_share, float release_share);
 
+// The search phase (for BodySolver::set_match_search_phase) of the `index`-th of many avatars,
+// spread over the ticks of one search interval: (index mod n) / n, n = the interval in ticks of
+// `tick_s` seconds (at least 1).
+float match_search_phase(int index, float search_interval_s, float tick_s);
+
 class MatchGait {
  public:
   // Starts over: a still history at the standing pose, feet at `ankles_ws`, no frame yet (the
@@ -82,6 +87,9 @@ class MatchGait {
     float swing_left_s = 0.f;      // released by a guard: stays in the air at least this long
     float gap_at_release_m = 0.f;  // released foot: the horizontal gap it had to cover, metres
   };
+
+  // Lifts a planted foot towards `target_ws`, to stay in the air at least `swing_s`.
+  static void release(FootLock& foot, const glm::vec3& target_ws, float swing_s);
 
   // The played frames, interpolated, averaged.
   MatchPose source_pose(const MotionDatabase& db) const;
