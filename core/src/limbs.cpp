@@ -81,13 +81,13 @@ glm::vec3 safe_normalize(const glm::vec3& v, const glm::vec3& fallback) {
 
 // Grip frame (-Z along the fingers, +Y up) -> hand frame of the VRM T-pose (left hand's fingers
 // along +X, right hand's along -X, palms down). Columns are the images of the hand's X, Y, Z axes.
-glm::quat hand_from_grip(Side side) {
-  if (side == Side::left) {
-    return glm::quat_cast(
-        glm::mat3(glm::vec3(0.f, 0.f, -1.f), glm::vec3(-1.f, 0.f, 0.f), glm::vec3(0.f, 1.f, 0.f)));
-  }
-  return glm::quat_cast(
+// Computed once (the same bits every call; glm::quat_cast is not constexpr).
+const glm::quat& hand_from_grip(Side side) {
+  static const glm::quat left = glm::quat_cast(
+      glm::mat3(glm::vec3(0.f, 0.f, -1.f), glm::vec3(-1.f, 0.f, 0.f), glm::vec3(0.f, 1.f, 0.f)));
+  static const glm::quat right = glm::quat_cast(
       glm::mat3(glm::vec3(0.f, 0.f, 1.f), glm::vec3(1.f, 0.f, 0.f), glm::vec3(0.f, 1.f, 0.f)));
+  return side == Side::left ? left : right;
 }
 
 }  // namespace

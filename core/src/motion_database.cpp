@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <glm/gtc/type_ptr.hpp>
+#include <glm/vec4.hpp>
+
 namespace embody::core {
 namespace {
 
@@ -52,25 +55,52 @@ void keep_best(MatchResult* best, int& count, int k, int frame, float cost) {
   best[at] = MatchResult{frame, cost};
 }
 
-// Adds dimensions [from, to) of a block's squared distances to `cost`, one dimension at a time
-// (one dimension of a block is one run of memory, so this vectorises across slots; each slot's
-// sum still runs in search_cost's order: the same bits).
-void add_block_dims(const float* block, const float* query, int from, int to,
-                    float (&cost)[kMatchBlock]) {
-  for (int k = from; k < to; ++k) {
-    const float q = query[k];
-    const float* row = block + k * kMatchBlock;
-    for (int j = 0; j < kMatchBlock; ++j) {
-      const float d = row[j] - q;
-      cost[j] += d * d;
-    }
+// Adds dimensions [From, To) of sixteen squared distances to `cost`: dimension k of the sixteen
+// points is the run of 16 floats at `points + k * stride` (a block's slots, or sixteen cluster
+// centres). One dimension at a time across the points, so it vectorises, and each point's sum
+// still runs in search_cost's order: the same bits. Constant bounds and four named vec4 sums: the
+// compiler keeps the sums in registers (an array of them it stored and reloaded every dimension).
+template <int From, int To>
+void add_squared_distances(const float* points, std::size_t stride, const float* query,
+                           float (&cost)[kMatchBlock]) {
+  static_assert(kMatchBlock == 16);
+  glm::vec4 s0 = glm::make_vec4(cost), s1 = glm::make_vec4(cost + 4), s2 = glm::make_vec4(cost + 8),
+            s3 = glm::make_vec4(cost + 12);
+  for (int k = From; k < To; ++k) {
+    const glm::vec4 q(query[k]);
+    const float* row = points + std::size_t(k) * stride;
+    const glm::vec4 d0 = glm::make_vec4(row) - q, d1 = glm::make_vec4(row + 4) - q,
+                    d2 = glm::make_vec4(row + 8) - q, d3 = glm::make_vec4(row + 12) - q;
+    s0 += d0 * d0;
+    s1 += d1 * d1;
+    s2 += d2 * d2;
+    s3 += d3 * d3;
+  }
+  for (int j = 0; j < 4; ++j) {
+    cost[j] = s0[j];
+    cost[4 + j] = s1[j];
+    cost[8 + j] = s2[j];
+    cost[12 + j] = s3[j];
   }
 }
 
+// Whether any slot's (partial) cost is still within `bound` (compares, which vectorise; a running
+// minimum would be one chain of dependent instructions).
+bool any_within(const float (&cost)[kMatchBlock], float bound) {
+  int within = 0;
+  for (int j = 0; j < kMatchBlock; ++j) {
+    within |= cost[j] <= bound ? 1 : 0;
+  }
+  return within != 0;
+}
+
 // The principal components come largest variance first, so a partial sum over the first few
-// dimensions is most of the distance: once every slot of a block is past the bound on those, no
-// more dimensions can bring one back (the sums only grow), and the rest of the block is skipped.
-constexpr int kEarlyDims[] = {4, 8};
+// dimensions is most of the distance: once every slot of a block is past the bound on the first 4,
+// or the first 8, no more dimensions can bring one back (the sums only grow), and the rest of the
+// block is skipped.
+constexpr int kEarlyDims = 4;
+constexpr int kMoreEarlyDims = 8;
+static_assert(kMoreEarlyDims < D);
 
 // The costs of block `block`'s slots into `cost`; false, leaving `cost` partial, as soon as every
 // slot's partial cost exceeds `bound`.
@@ -80,19 +110,15 @@ bool block_costs_below(const MotionDatabase& db, int block, const float* query, 
   for (float& c : cost) {
     c = 0.f;
   }
-  int done = 0;
-  for (const int upto : kEarlyDims) {
-    add_block_dims(b, query, done, upto, cost);
-    done = upto;
-    float nearest = cost[0];
-    for (int j = 1; j < kMatchBlock; ++j) {
-      nearest = std::min(nearest, cost[j]);
-    }
-    if (nearest > bound) {
-      return false;
-    }
+  add_squared_distances<0, kEarlyDims>(b, kMatchBlock, query, cost);
+  if (!any_within(cost, bound)) {
+    return false;
   }
-  add_block_dims(b, query, done, D, cost);
+  add_squared_distances<kEarlyDims, kMoreEarlyDims>(b, kMatchBlock, query, cost);
+  if (!any_within(cost, bound)) {
+    return false;
+  }
+  add_squared_distances<kMoreEarlyDims, D>(b, kMatchBlock, query, cost);
   return true;
 }
 
@@ -248,10 +274,29 @@ int search_best(const MotionDatabase& db, const float* projected_query, int min_
   }
   // The `probe` clusters whose centres are nearest the query.
   const int clusters = db.cluster_count();
+  // Every centre's squared distance, one dimension at a time across the centres (the same sums in
+  // the same order as one centre at a time, but independent lanes instead of one long chain of
+  // dependent additions).
+  float distance[kMatchClusters];
+  const float* centres = db.cluster_centres.data();
+  int first = 0;
+  for (; first + kMatchBlock <= clusters; first += kMatchBlock) {
+    float sum[kMatchBlock] = {};
+    add_squared_distances<0, D>(centres + first, std::size_t(clusters), projected_query, sum);
+    std::copy(sum, sum + kMatchBlock, distance + first);
+  }
+  for (int c = first; c < clusters; ++c) {  // the last clusters of a database of fewer than 128
+    float sum = 0.f;
+    for (int dim = 0; dim < D; ++dim) {
+      const float d =
+          centres[std::size_t(dim) * std::size_t(clusters) + std::size_t(c)] - projected_query[dim];
+      sum += d * d;
+    }
+    distance[c] = sum;
+  }
   ClusterOrder order[kMatchClusters];
   for (int c = 0; c < clusters; ++c) {
-    order[c] = {
-        squared_distance(db.cluster_centres.data() + std::size_t(c) * D, projected_query, D), c};
+    order[c] = {distance[c], c};
   }
   probe = std::clamp(probe, 1, clusters);
   std::partial_sort(order, order + probe, order + clusters, nearer);
@@ -266,7 +311,10 @@ int search_best(const MotionDatabase& db, const float* projected_query, int min_
       }
       const std::int32_t* frames = db.slot_frames.data() + std::size_t(block) * kMatchBlock;
       for (int j = 0; j < kMatchBlock; ++j) {
-        if (frames[j] >= 0 && db.frames_left[std::size_t(frames[j])] >= min_frames_left) {
+        // A slot past the bound cannot enter the best (the bound only falls within a block): skip
+        // it before reading its frames left, a load from anywhere in the database.
+        if (cost[j] <= bound && frames[j] >= 0 &&
+            db.frames_left[std::size_t(frames[j])] >= min_frames_left) {
           keep_best(out, count, k, frames[j], cost[j]);
         }
       }
@@ -472,7 +520,13 @@ void MotionDatabaseBuilder::set_clusters(MotionDatabaseStorage& s) const {
       }
     }
   }
-  s.cluster_centres.assign(centres.begin(), centres.end());
+  // Dimension-major (search_best scores every centre one dimension at a time, vectorised).
+  s.cluster_centres.assign(std::size_t(clusters) * D, 0.f);
+  for (int c = 0; c < clusters; ++c) {
+    for (int k = 0; k < D; ++k) {
+      s.cluster_centres[std::size_t(k * clusters + c)] = float(centres[std::size_t(c * D + k)]);
+    }
+  }
   s.cluster_blocks.assign(std::size_t(clusters) + 1, 0);
   for (int c = 0; c < clusters; ++c) {
     const int blocks = (members[std::size_t(c)] + kMatchBlock - 1) / kMatchBlock;

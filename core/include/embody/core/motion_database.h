@@ -74,7 +74,8 @@ struct MotionDatabase {
   std::span<const float> projection;
   // frame_count x kMatchSearchDims: every frame's features projected on them.
   std::span<const float> search_features;
-  // The clusters: cluster_count() x kMatchSearchDims centres; cluster c's positions fill blocks
+  // The clusters: their centres dimension-major (kMatchSearchDims rows of cluster_count(): centre
+  // c's dimension k at [k * cluster_count() + c]); cluster c's positions fill blocks
   // [cluster_blocks[c], cluster_blocks[c + 1]) (cluster_count() + 1 offsets).
   std::span<const float> cluster_centres;
   std::span<const std::int32_t> cluster_blocks;
