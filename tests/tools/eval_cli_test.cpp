@@ -124,6 +124,26 @@ TEST_F(EvalCli, ReportsABadFileAndStillEvaluatesTheOthers) {
   EXPECT_NE(r.output.find("good "), std::string::npos) << r.output;
 }
 
+TEST_F(EvalCli, AFolderStandsForItsClipsInNameOrder) {
+  fs::create_directories(dir_ / "clips");
+  write("clips/b_second.bvh", embody::mocap::testing::mb_clip_with_tpose(120, 0.0));
+  write("clips/a_first.bvh", embody::mocap::testing::mb_clip_with_tpose(120, 0.0));
+  write("clips/notes.txt", "not a clip");
+  const CliRun r = run("--mode seed " + (dir_ / "clips").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::size_t first = r.output.find("a_first ");
+  const std::size_t second = r.output.find("b_second ");
+  ASSERT_NE(first, std::string::npos) << r.output;
+  ASSERT_NE(second, std::string::npos) << r.output;
+  EXPECT_LT(first, second) << r.output;
+  EXPECT_NE(r.output.find("2 clips"), std::string::npos) << r.output;
+
+  fs::create_directories(dir_ / "empty");
+  const CliRun empty = run((dir_ / "empty").string());
+  EXPECT_EQ(empty.status, 2) << empty.output;
+  EXPECT_NE(empty.output.find("holds no .bvh clip"), std::string::npos) << empty.output;
+}
+
 TEST_F(EvalCli, RejectsBadUsage) {
   EXPECT_EQ(run("").status, 2);
   EXPECT_EQ(run("--mode fast x.bvh").status, 2);

@@ -5,11 +5,13 @@
 #include <cmath>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <vector>
 
 #include "embody/eval/match_database.h"
@@ -22,11 +24,12 @@
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: embody-eval [options] CLIP.bvh...
+constexpr const char* kUsage = R"(usage: embody-eval [options] CLIP.bvh|FOLDER...
 
 Runs Embody's body solver on what a headset and two controllers would have reported during each
 captured clip (head -> HMD at the eyes, wrists -> controllers), and compares the solved body with
 the captured one joint by joint, in metres and world space. Prints one row per clip and the mean.
+A FOLDER stands for the *.bvh files directly in it, sorted by name.
 
 options:
   --mode statue|seed|embody|match
@@ -179,6 +182,23 @@ int main(int argc, char** argv) {
   if (print_params) {
     std::cout << params_json(params) << "\n";
     return 0;
+  }
+  {
+    // A folder stands for its clips (as --db takes one).
+    std::vector<std::string> clips;
+    for (const std::string& path : files) {
+      std::error_code error;
+      if (!std::filesystem::is_directory(path, error)) {
+        clips.push_back(path);
+        continue;
+      }
+      const std::vector<std::string> in_folder = list_bvh_files(path);
+      if (in_folder.empty()) {
+        return usage_error("the folder " + path + " holds no .bvh clip");
+      }
+      clips.insert(clips.end(), in_folder.begin(), in_folder.end());
+    }
+    files = std::move(clips);
   }
   if (files.empty()) {
     return usage_error("no clip given");
