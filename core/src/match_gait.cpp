@@ -45,6 +45,17 @@ MatchPose mix(const MatchPose& a, const MatchPose& b, float t) {
   return r;
 }
 
+// sum += b, field by field, in place (b's contacts are not added: they are votes, not offsets).
+void add_to(MatchPose& sum, const MatchPose& b) {
+  sum.pelvis_hs += b.pelvis_hs;
+  sum.pelvis_forward_hs += b.pelvis_forward_hs;
+  for (std::size_t i = 0; i < 2; ++i) {
+    sum.knee_hs[i] += b.knee_hs[i];
+    sum.ankle_hs[i] += b.ankle_hs[i];
+    sum.toe_hs[i] += b.toe_hs[i];
+  }
+}
+
 MatchPose add_scaled(const MatchPose& a, const MatchPose& b, float s) {
   MatchPose r = a;
   r.pelvis_hs += b.pelvis_hs * s;
@@ -101,11 +112,16 @@ MatchPose MatchGait::source_pose(const MotionDatabase& db) const {
   for (int c = 0; c < count_; ++c) {
     const auto frame = std::size_t(frames_[std::size_t(c)]);
     const MatchPose& a = db.poses[frame];
-    const MatchPose pose =
-        fraction_ <= 0.f || db.frames_left[frame] == 0 ? a : mix(a, db.poses[frame + 1], fraction_);
-    sum = add_scaled(sum, pose, 1.f);
-    contact[0] += pose.contact[0];
-    contact[1] += pose.contact[1];
+    if (fraction_ <= 0.f || db.frames_left[frame] == 0) {
+      add_to(sum, a);  // on a frame (at the database's rate, every tick): no copy, no mix
+      contact[0] += a.contact[0];
+      contact[1] += a.contact[1];
+    } else {
+      const MatchPose pose = mix(a, db.poses[frame + 1], fraction_);
+      add_to(sum, pose);
+      contact[0] += pose.contact[0];
+      contact[1] += pose.contact[1];
+    }
   }
   const float inv = 1.f / float(count_);
   MatchPose mean = scaled(sum, inv);
@@ -212,7 +228,8 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
         if (count_ > 0) {
           // Inertialization: carry the difference between where the pose was and where the new
           // frames start, and let it decay (the output stays continuous across the jump).
-          const MatchPose old_pose = add_scaled(source_pose(db), offset_, 1.f);
+          MatchPose old_pose = source_pose(db);
+          add_to(old_pose, offset_);
           frames_ = next;
           count_ = found;
           offset_ = add_scaled(old_pose, source_pose(db), -1.f);
@@ -238,7 +255,9 @@ void MatchGait::step(const MotionDatabase& db, const SolverParams& p, float dt_s
   trust_ += (trust_target_ - trust_) * (1.f - exp_of_nonpositive(-kLn2 * dt_s / kTrustHalfLifeS));
   // An unfamiliar motion falls back towards the database's standing pose under the head (the
   // lower body a still person has), as far as the match is not trusted.
-  const MatchPose pose = mix(db.rest_pose, add_scaled(source_pose(db), offset_, 1.f), trust_);
+  MatchPose played = source_pose(db);
+  add_to(played, offset_);
+  const MatchPose pose = mix(db.rest_pose, played, trust_);
 
   // Heading space -> world: x along the user's right, z along the heading, scaled to the avatar.
   const glm::vec3 forward = heading_ws_;
