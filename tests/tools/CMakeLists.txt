@@ -52,5 +52,9 @@ if(TARGET embody-eval)
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/dump_report_test.py
                      $<TARGET_FILE:embody-eval>)
     set_tests_properties(tools.dump_report PROPERTIES TIMEOUT 120)
+    # tools/eval/match_loso.py's floor-free step count and cadence (docs/motion-matching.md).
+    add_test(NAME tools.match_loso
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/match_loso_test.py)
+    set_tests_properties(tools.match_loso PROPERTIES TIMEOUT 60)
   endif()
 endif()

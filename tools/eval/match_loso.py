@@ -131,6 +131,20 @@ def moving_steps(dump_path):
     return result
 
 
+def motion_cadence_error(rows):
+    """The cadence error of clips' floor-free step counts (moving_steps, in each row's metrics:
+    moving_steps_solved, moving_steps_captured, ticks at 60 Hz): the sum over the clips of
+    |solved - captured| steps per minute over the sum of the captured steps per minute, as a share
+    (None when the clips have no captured step)."""
+    error = captured = 0.0
+    for c in rows:
+        m = c["metrics"]
+        minutes = m["ticks"] / 3600.0
+        error += abs(m["moving_steps_solved"] - m["moving_steps_captured"]) / minutes
+        captured += m["moving_steps_captured"] / minutes
+    return error / captured if captured > 0 else None
+
+
 def run(eval_path, mode, clips, db_paths, subject, tick_hz, extra, db_weights=None, dump=None):
     with tempfile.NamedTemporaryFile(suffix=".json", delete=False) as f:
         out = f.name
@@ -214,25 +228,25 @@ def main():
     extra = ["--params", args.params] if args.params else []
     results = {m: {} for m in args.modes}  # mode -> subject -> [clip json]
     results["statue"] = {}
-    dump = tempfile.NamedTemporaryFile(suffix=".csv", delete=False).name
-    match_dump = tempfile.NamedTemporaryFile(suffix=".csv", delete=False).name
+    # One dump per mode: the statue is computed from the first one, the floor-free step counts
+    # (moving_steps, at 60 Hz) from each.
+    dumps = {m: tempfile.NamedTemporaryFile(suffix=".csv", delete=False).name for m in args.modes}
     for subject in subjects:
         held = [c for c in clips if subject_of(c) == subject]
-        for i, mode in enumerate(args.modes):
+        for mode in args.modes:
             results[mode][subject] = run(args.eval, mode, held, args.clips, subject, args.tick_hz,
-                                         extra, args.db_weights,
-                                         dump if i == 0 else match_dump if mode == "match" else None)
-        if "match" in args.modes and args.tick_hz == 60.0:
-            steps = moving_steps(dump if args.modes[0] == "match" else match_dump)
-            for c in results["match"][subject]:
-                c["metrics"]["moving_steps_captured"] = steps[c["clip"]]["cap"]
-                c["metrics"]["moving_steps_solved"] = steps[c["clip"]]["sol"]
-        statue = statue_lower_cm(dump)
+                                         extra, args.db_weights, dumps[mode])
+            if args.tick_hz == 60.0:
+                steps = moving_steps(dumps[mode])
+                for c in results[mode][subject]:
+                    c["metrics"]["moving_steps_captured"] = steps[c["clip"]]["cap"]
+                    c["metrics"]["moving_steps_solved"] = steps[c["clip"]]["sol"]
+        statue = statue_lower_cm(dumps[args.modes[0]])
         results["statue"][subject] = [
             {"clip": c["clip"], "metrics": {"mpjpe_lower_cm": statue[c["clip"]]}}
             for c in results[args.modes[0]][subject]]
-    os.unlink(dump)
-    os.unlink(match_dump)
+    for path in dumps.values():
+        os.unlink(path)
 
     def column(mode, subject, key):
         rows = results[mode][subject] if subject else [
@@ -294,17 +308,32 @@ def main():
             print(f"{mode:<8} {len(rows)} clips: mean |error| {error / len(rows):5.1f} of "
                   f"{captured / len(rows):5.1f} steps/min ({100 * error / captured:3.0f} %); "
                   f"steps {solved} solved, {steps} captured")
-        if "match" in args.modes and args.tick_hz == 60.0:
-            print("match's steps on locomotion counted from the ankles' motion (runs of >= 5 ticks "
-                  "above 0.5 m/s covering >= 10 cm), solved / captured:")
-            for subject in subjects:
-                rows = [c for c in results["match"][subject] if category[c["clip"]] in locomotion]
-                if rows:
-                    same = sum(c["metrics"]["moving_steps_solved"] ==
-                               c["metrics"]["moving_steps_captured"] for c in rows)
-                    print(f"  {subject}: {sum(c['metrics']['moving_steps_solved'] for c in rows)} / "
-                          f"{sum(c['metrics']['moving_steps_captured'] for c in rows)} in "
-                          f"{len(rows)} clips ({same} with the same count)")
+        if args.tick_hz == 60.0:
+            # The same cadence from the floor-free step counts (moving_steps), one rule for the
+            # solved and the captured ankles: the contact rule misses captured steps on a sloping
+            # capture floor, and on clips of 3 s one step is a quarter of the cadence.
+            print("cadence on locomotion from the ankles' motion (steps: runs of >= 5 ticks above "
+                  "0.5 m/s covering >= 10 cm), |solved - captured| / captured steps per minute, "
+                  "by held-out subject:")
+            print(f"{'mode':<8}" + "".join(f"{s:>10}" for s in subjects) + f"{'all':>10}")
+            for mode in args.modes:
+                cells = []
+                for group in [[s] for s in subjects] + [subjects]:
+                    share = motion_cadence_error([c for s in group for c in results[mode][s]
+                                                  if category[c["clip"]] in locomotion])
+                    cells.append(f"{100 * share:9.0f}%" if share is not None else f"{'-':>10}")
+                print(f"{mode:<8}" + "".join(cells))
+            if "match" in args.modes:
+                print("match's steps so counted, solved / captured:")
+                for subject in subjects:
+                    rows = [c for c in results["match"][subject]
+                            if category[c["clip"]] in locomotion]
+                    if rows:
+                        same = sum(c["metrics"]["moving_steps_solved"] ==
+                                   c["metrics"]["moving_steps_captured"] for c in rows)
+                        print(f"  {subject}: {sum(c['metrics']['moving_steps_solved'] for c in rows)}"
+                              f" / {sum(c['metrics']['moving_steps_captured'] for c in rows)} in "
+                              f"{len(rows)} clips ({same} with the same count)")
         if "match" in args.modes:
             rest = [c for c in lower["statue"] if category[c] != "dance"]
             wins = sum(lower["match"][c] < lower["statue"][c] for c in rest)
