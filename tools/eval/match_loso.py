@@ -19,7 +19,9 @@ captured); and writes every clip's metrics to --json.
 the HMD, turning with the HMD's heading, the lower body at its first-tick heights (the definition of
 embody-eval --mode statue on the eval branch, computed here from embody-eval --dump). With
 --manifest (data/mocap/manifest.csv: file,subject,category,...) it also prints the mean per
-category and the share of clips that are not dance on which match beats the statue.
+category, the cadence on the locomotion clips (by the contact rule, and at 60 Hz from the ankles'
+motion, moving_steps, per mode and held-out subject) and the share of clips that are not dance on
+which match beats the statue.
 """
 
 import csv
