@@ -45,17 +45,6 @@ MatchPose mix(const MatchPose& a, const MatchPose& b, float t) {
   return r;
 }
 
-// sum += b, field by field, in place (b's contacts are not added: they are votes, not offsets).
-void add_to(MatchPose& sum, const MatchPose& b) {
-  sum.pelvis_hs += b.pelvis_hs;
-  sum.pelvis_forward_hs += b.pelvis_forward_hs;
-  for (std::size_t i = 0; i < 2; ++i) {
-    sum.knee_hs[i] += b.knee_hs[i];
-    sum.ankle_hs[i] += b.ankle_hs[i];
-    sum.toe_hs[i] += b.toe_hs[i];
-  }
-}
-
 MatchPose add_scaled(const MatchPose& a, const MatchPose& b, float s) {
   MatchPose r = a;
   r.pelvis_hs += b.pelvis_hs * s;

@@ -201,6 +201,16 @@ void symmetric_eigen(std::vector<double> a, std::vector<double>& vectors,
 
 }  // namespace
 
+void add_to(MatchPose& sum, const MatchPose& b) {
+  sum.pelvis_hs += b.pelvis_hs;
+  sum.pelvis_forward_hs += b.pelvis_forward_hs;
+  for (std::size_t i = 0; i < 2; ++i) {
+    sum.knee_hs[i] += b.knee_hs[i];
+    sum.ankle_hs[i] += b.ankle_hs[i];
+    sum.toe_hs[i] += b.toe_hs[i];
+  }
+}
+
 bool valid(const MotionDatabase& db) {
   const auto n = std::size_t(db.frame_count);
   const int clusters = db.cluster_count();
@@ -559,13 +569,7 @@ MatchPose MotionDatabaseBuilder::still_pose() const {
         vx * vx + vz * vz > kMatchStillSpeed * kMatchStillSpeed) {
       continue;
     }
-    sum.pelvis_hs += p.pelvis_hs;
-    sum.pelvis_forward_hs += p.pelvis_forward_hs;
-    for (std::size_t s = 0; s < 2; ++s) {
-      sum.knee_hs[s] += p.knee_hs[s];
-      sum.ankle_hs[s] += p.ankle_hs[s];
-      sum.toe_hs[s] += p.toe_hs[s];
-    }
+    add_to(sum, p);
     ++count;
   }
   MatchPose rest{};

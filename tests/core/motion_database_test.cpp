@@ -208,5 +208,26 @@ TEST(MotionDatabase, TwoSubjectsGiveAFiniteFamiliarityScaleAndAStandingRestPose)
   EXPECT_FALSE(std::isfinite(one_subject.build({}, 60.f).unfamiliar_cost));
 }
 
+TEST(MotionDatabase, AddingPosesSumsEveryPositionAndDirectionButNotTheContacts) {
+  MatchPose sum;
+  sum.pelvis_hs = {1.f, 2.f, 3.f};
+  sum.contact = {1.f, 0.f};
+  MatchPose b;
+  b.pelvis_hs = {0.5f, -1.f, 0.25f};
+  b.pelvis_forward_hs = {1.f, 0.f, 0.f};
+  b.knee_hs = {glm::vec3(0.1f), glm::vec3(0.2f)};
+  b.ankle_hs = {glm::vec3(0.3f), glm::vec3(0.4f)};
+  b.toe_hs = {glm::vec3(0.5f), glm::vec3(0.6f)};
+  b.contact = {1.f, 1.f};
+  add_to(sum, b);
+  EXPECT_EQ(sum.pelvis_hs, glm::vec3(1.5f, 1.f, 3.25f));
+  EXPECT_EQ(sum.pelvis_forward_hs, glm::vec3(1.f, 0.f, 1.f));  // (0, 0, 1) + (1, 0, 0)
+  EXPECT_EQ(sum.knee_hs[1], glm::vec3(0.2f));
+  EXPECT_EQ(sum.ankle_hs[0], glm::vec3(0.3f));
+  EXPECT_EQ(sum.toe_hs[1], glm::vec3(0.6f));
+  EXPECT_EQ(sum.contact[0], 1.f);  // votes are counted by their caller, not summed here
+  EXPECT_EQ(sum.contact[1], 0.f);
+}
+
 }  // namespace
 }  // namespace embody::core

@@ -50,6 +50,10 @@ struct MatchPose {
   std::array<float, 2> contact{};
 };
 
+// sum += b field by field, every position and direction (not the contacts: they are votes, not
+// offsets). The mean pose of the database's still frames and of the match gait's candidates.
+void add_to(MatchPose& sum, const MatchPose& b);
+
 // The search space: the features' first kMatchSearchDims principal components (of the
 // standardised, weighted features over the database), searched at every kMatchSearchStride-th
 // frame (a "search position"). The positions are grouped into kMatchClusters clusters (k-means in
