@@ -98,18 +98,18 @@ void MatchGait::reset(float eye_height_m, float ground_y_m, const glm::vec3& hmd
 MatchPose MatchGait::source_pose(const MotionDatabase& db) const {
   MatchPose sum = scaled(db.poses[std::size_t(frames_[0])], 0.f);
   float contact[2] = {0.f, 0.f};
+  const auto add = [&](const MatchPose& pose) {
+    add_to(sum, pose);
+    contact[0] += pose.contact[0];
+    contact[1] += pose.contact[1];
+  };
   for (int c = 0; c < count_; ++c) {
     const auto frame = std::size_t(frames_[std::size_t(c)]);
-    const MatchPose& a = db.poses[frame];
-    if (fraction_ <= 0.f || db.frames_left[frame] == 0) {
-      add_to(sum, a);  // on a frame (at the database's rate, every tick): no copy, no mix
-      contact[0] += a.contact[0];
-      contact[1] += a.contact[1];
+    // On a frame (at the database's rate, every tick) the stored pose itself: no copy, no mix.
+    if (fraction_ > 0.f && db.frames_left[frame] > 0) {
+      add(mix(db.poses[frame], db.poses[frame + 1], fraction_));
     } else {
-      const MatchPose pose = mix(a, db.poses[frame + 1], fraction_);
-      add_to(sum, pose);
-      contact[0] += pose.contact[0];
-      contact[1] += pose.contact[1];
+      add(db.poses[frame]);
     }
   }
   const float inv = 1.f / float(count_);
